@@ -65,7 +65,8 @@ def case_metrics(case, res) -> dict:
             "nrmse_before": before, "nrmse_after": after, "nrmse_noise_only": noise_only,
             "misfit_cut_above_noise": cut, "wall_time_s": res["wall_time_s"], "simulations": res["simulations"],
             "speed_error_found_percent": res["alignment"]["speed_error_percent"],
-            "time_offset_found_s": res["alignment"]["time_offset_s"]}
+            "time_offset_found_s": res["alignment"]["time_offset_s"],
+            "load_factor_aligned": res["alignment"].get("load_factor"), "load_factor_final": res.get("load_factor_final")}
 
 
 def main(argv=None) -> int:
@@ -79,6 +80,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="/tmp/bench_diagnosis")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--load-tolerance", type=float, default=0.10, help="bound of the fitted train load factor [-]")
     a = ap.parse_args(argv)
     names = a.cases or [n for n in CASES if a.vehicle != "moving_force" or not {k for k, _ in CASES[n]} & VEHICLE_EXCITED]
     out = Path(a.out)
@@ -86,7 +88,8 @@ def main(argv=None) -> int:
     for name in names:
         t0 = time.perf_counter()
         case = make_case(name, seed=a.seed, vehicle=a.vehicle)
-        res = diagnose(case.nominal, case.recording, out / name, workers=a.workers, recording_name=f"generated:{name}")
+        res = diagnose(case.nominal, case.recording, out / name, workers=a.workers, recording_name=f"generated:{name}",
+                       load_tolerance=a.load_tolerance)
         m = case_metrics(case, res)
         m["case_total_s"] = time.perf_counter() - t0
         rows.append(m)

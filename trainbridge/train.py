@@ -276,6 +276,7 @@ def build_train(scenario: Scenario) -> Train:
             from .vehicles import resolve_vehicle_preset
 
             preset = resolve_vehicle_preset(c["preset"], scenario.base_dir)
+        c, preset = _loaded(c, preset, tr["load_factor"])
         for _ in range(c["count"]):
             cars.append(_make_car(index, c, preset, scenario.source, f"train.cars[{i}]", force_only))
             index += 1
@@ -326,6 +327,30 @@ def _check_2d_or_3d(scenario: Scenario, cars: list):
                              "disable it or use planar_car")
     if scenario["train"]["direction"] != "forward":
         raise InputError(scenario.source, "train.direction", "3D cars (car31, car25) run 'forward' only")
+
+
+#: preset sections whose masses and inertias ``train.load_factor`` scales
+_MASS_SECTIONS = ("car_body", "bogie", "wheelset")
+
+
+def _loaded(c: dict, preset: dict | None, factor: float) -> tuple[dict, dict | None]:
+    """Car entry and preset with every mass [kg], inertia [kg m²] and given axle load [N]
+    multiplied by ``factor`` [-] (``train.load_factor``): every static axle load then scales
+    by ``factor``, the suspension stiffness and damping stay as they are."""
+    if factor == 1.0:
+        return c, preset
+    c = dict(c)
+    for key in ("sprung_mass_kg", "unsprung_mass_kg"):
+        c[key] = factor * c[key]
+    c["axle_loads_N"] = [factor * f for f in c["axle_loads_N"]]
+    if preset is not None:
+        preset = {k: (dict(v) if isinstance(v, dict) else v) for k, v in preset.items()}
+        for sec in _MASS_SECTIONS:
+            if sec in preset:
+                preset[sec] = {k: (factor * v if k.endswith(("_kg", "_kg_m2")) else v) for k, v in preset[sec].items()}
+        if "axles" in preset and "loads_N" in preset["axles"]:
+            preset["axles"]["loads_N"] = [factor * f for f in preset["axles"]["loads_N"]]
+    return c, preset
 
 
 def _make_car(index: int, c: dict, preset: dict | None, src: str, path: str, force_only: bool) -> Car:

@@ -43,7 +43,7 @@ def test_stiffness_loss_through_the_cli(tmp_path):
     from trainbridge.diagnosis.generator import make_case
     from trainbridge.diagnosis.model import prepare_fit_data
 
-    case = make_case("stiffness_loss", seed=2, vehicle="moving_force")
+    case = make_case("stiffness_loss", seed=2, vehicle="moving_force", load_error=0.04)
     case.nominal.write(tmp_path / "nominal.toml")
     case.recording.to_csv(tmp_path / "rec.csv", index=False)
     out = tmp_path / "diag"
@@ -55,6 +55,8 @@ def test_stiffness_loss_through_the_cli(tmp_path):
     # alignment: the 0.3 s clock offset (+ about 10 ms filter lag) and the 1.5 % speed error
     assert res["alignment"]["time_offset_s"] == pytest.approx(0.31, abs=0.1)
     assert res["speed_m_per_s_final"] == pytest.approx(22.222 * 1.015, rel=0.01)
+    # the train is 4 % heavier than the nominal says: a confounder, found beside the loss, not in it
+    assert res["load_factor_final"] == pytest.approx(1.04, abs=0.01)
     m = _metrics(case, res)
     _check(case, res, m)
     found = res["chosen_terms"][0]["parameters"]
@@ -79,6 +81,21 @@ def test_control_with_noise_only_says_none(tmp_path):
     res = diagnose(case.nominal, case.recording, tmp_path)
     assert res["chosen"] == ["none"], res["hypotheses"]
     assert res["chosen_terms"] == []
+    assert res["load_factor_final"] == pytest.approx(1.0, abs=0.005)  # nothing to absorb: the train weighs as stated
+
+
+@pytest.mark.slow
+def test_control_of_a_lighter_train_says_none(tmp_path):
+    """The control recorded under a 6 % lighter train: the load factor takes it, no physics
+    (without it the static misfit would be blamed on the structure)."""
+    from trainbridge.diagnosis import diagnose
+    from trainbridge.diagnosis.generator import make_case
+
+    light = make_case("none", seed=3, vehicle="moving_force", load_error=-0.06)
+    res = diagnose(light.nominal, light.recording, tmp_path)
+    assert res["chosen"] == ["none"], res["hypotheses"]
+    assert res["load_factor_final"] == pytest.approx(0.94, abs=0.005)
+    assert res["nrmse"]["nominal_aligned"] < 1.5 * res["nrmse"]["noise_floor"]
 
 
 def test_cli_rejects_a_bad_recording(tmp_path, capsys):
@@ -142,10 +159,11 @@ def test_concealed_case_planar_cars_other_data(name, tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="on the compliant track the flat is named and its depth recovered (-7 %), but "
-                   "the cut is 2.2x: the flat only moves a_mid (cut 7.4x there) and the static channels keep the "
-                   "vehicle-data misfit the control also has (docs/diagnosis.md, known weaknesses)")
 def test_concealed_wheel_flat_planar_cars(tmp_path):
+    """A 1 mm flat on car 1, wheelset 1, on a compliant track (generator: nominal and truth on
+    the same track oscillator).  The truth's cars are about 1.7 % heavier per axle than the
+    catalogue's (generator.TRUE_CAR_CHANGES): the train load factor takes that, so the flat
+    is credited only with what it explains (about 30 min on 2 cores)."""
     from trainbridge.diagnosis import diagnose
     from trainbridge.diagnosis.generator import make_case
 

@@ -104,3 +104,27 @@ def test_comb_ratio_sees_a_periodic_pulse_train_and_not_noise():
     r_comb = comb_ratio(pulses[None] + 0.05 * noise[:1], fs, f0, 3.0, 30.0)
     assert 0.7 < r_noise < 1.4
     assert r_comb > 5.0
+
+
+def test_time_scaled_prediction_is_the_passage_at_another_speed():
+    """A quasi-static influence line read at (t − τ)·s is the passage at s times the speed:
+    for a force entering a simply supported span of L = 30 m from lead-in d at speed v, the
+    midspan deflection is the static influence line at x(t) = v·t − d (closed form)."""
+    from trainbridge.diagnosis.model import Prediction
+
+    L, d = 30.0, 5.0
+
+    def midspan(x):  # unit-force midspan deflection influence line (shape only), zero off the span
+        xi = np.clip(x, 0.0, L)
+        a = np.minimum(xi, L - xi)
+        return np.where((x > 0) & (x < L), a * (3 * L**2 - 4 * a**2) / (48 * L**3), 0.0)
+
+    v, s, tau = 20.0, 1.03, 0.4
+    tm = np.arange(0.0, 4.0, 1e-4)
+    pred = Prediction(tm, midspan(v * tm - d)[None, :])
+    t = np.arange(0.0, 3.0, 5e-3)
+    got = pred.on_grid(t, tau, s)[0]
+    tt = t - tau
+    want = np.where(tt >= 0, midspan(s * v * tt - d), 0.0)
+    assert np.max(np.abs(got - want)) < 1e-4 * np.max(want)
+    assert np.array_equal(pred.on_grid(t, tau), pred.on_grid(t, tau, 1.0))

@@ -62,6 +62,20 @@ def test_fryba_history_matches_series():
     assert np.max(np.abs(w - ref)) < 0.01 * ref.max()
 
 
+def test_load_factor_scales_the_moving_force_response():
+    """The bridge is linear: ``train.load_factor`` λ = 1.07 multiplies every sensor history of
+    a moving-force passage by λ (to solver round-off), the time axis unchanged."""
+    ref = moving_force(0.3, dt=2e-3, n_modes=6)
+    sc = load_scenario(EXAMPLES / "fryba_moving_force.toml").with_value("bridge.elements_per_span", 40)
+    sc = sc.with_value("train.speed_m_per_s", 2 * 0.3 * F1 * L).with_value("solver.dt_s", 2e-3)
+    sc = sc.with_value("bridge.n_modes", 6).with_value("solver.tail_s", 0.0).with_value("train.load_factor", 1.07)
+    heavy = trainbridge.run(sc)
+    assert np.array_equal(heavy.sensors["time_s"], ref.sensors["time_s"])
+    for col in ref.sensors.columns.drop("time_s"):
+        a, b = ref.sensors[col].to_numpy(), heavy.sensors[col].to_numpy()
+        assert np.max(np.abs(b - 1.07 * a)) <= 1e-9 * max(np.max(np.abs(a)), 1e-30), col
+
+
 def test_slow_axle_gives_static_deflection():
     """A slow single axle (alpha = 0.002, 5 % damping) gives PL³/48EI at midspan within 0.5 %
     and the bending strain M·c/EI within 1 %.  Curvature converges slowly with modes (the

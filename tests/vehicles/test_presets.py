@@ -166,3 +166,39 @@ def test_wheel_flat_geometry_and_resolving_step():
     sc = sc.with_effect("wheel_flat", {"depth_m": d, "wheel_radius_m": R}).with_effect(
         "wheel_flat", {"depth_m": d / 4, "wheel_radius_m": R, "wheelset": 2}, replace=False)
     assert flat_resolving_step_s(sc, 16) == pytest.approx(wheel_flat_length_m(d / 4, R) / (16 * 20.0), rel=1e-12)
+
+
+@pytest.mark.parametrize("car", [
+    {"model": "planar_car", "preset": "brazil_emu_car"},
+    {"model": "moving_force", "preset": "hslm_a1"},
+    {"model": "moving_force", "axle_positions_m": [0.0, 2.5], "axle_loads_N": [1.0e5, 1.2e5]},
+    {"model": "sprung_mass", "sprung_mass_kg": 8000.0, "unsprung_mass_kg": 1500.0, "stiffness_N_per_m": 1e6,
+     "damping_N_s_per_m": 1e4, "length_m": 10.0},
+    {"model": "car31", "preset": "brazil_emu_car"},
+])
+def test_load_factor_scales_every_static_axle_load(car):
+    """``train.load_factor`` λ multiplies every mass and inertia (or given load): every static
+    axle load becomes λ times the nominal, each vehicle part's mass λ times its own, and the
+    suspension is left alone (its static deflection grows by λ)."""
+    from trainbridge.scenario import load_scenario
+    from trainbridge.train import build_train
+
+    base = {"meta": {"name": "t"}, "bridge": {"spans_m": [20.0], "youngs_modulus_Pa": 3e10, "second_moment_m4": 1.0,
+                                               "mass_per_length_kg_per_m": 1e4},
+            "train": {"speed_m_per_s": 20.0, "cars": [car]}}
+    ref = build_train(load_scenario(base)).cars[0]
+    base["train"]["load_factor"] = 1.07
+    heavy = build_train(load_scenario(base)).cars[0]
+    assert np.allclose(heavy.axle_loads_N, 1.07 * ref.axle_loads_N, rtol=1e-12)
+    assert np.allclose(heavy.axle_offsets_m, ref.axle_offsets_m)
+    if car["model"] == "planar_car":
+        assert heavy.params.car_body_mass_kg == pytest.approx(1.07 * ref.params.car_body_mass_kg, rel=1e-12)
+        assert heavy.params.wheelset_mass_kg == pytest.approx(1.07 * ref.params.wheelset_mass_kg, rel=1e-12)
+        assert heavy.params.primary_k_N_per_m == ref.params.primary_k_N_per_m
+    if car["model"] == "car31":
+        for sec in ("car_body", "bogie", "wheelset"):
+            assert heavy.params[sec]["Ixx_kg_m2"] == pytest.approx(1.07 * ref.params[sec]["Ixx_kg_m2"], rel=1e-12)
+        assert heavy.params["primary"]["kz_N_per_m"] == ref.params["primary"]["kz_N_per_m"]
+    base["train"]["load_factor"] = 3.0
+    with pytest.raises(InputError, match=r"train\.load_factor"):
+        load_scenario(base)

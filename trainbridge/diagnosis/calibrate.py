@@ -25,6 +25,10 @@ from .model import FitData, SimSettings, predict
 FLAT_MAX_SIMS = 14
 
 
+#: speed factors probed (without simulation) at every scan point of a calibration [-]
+SPEED_PROBE_SCALES = 1.0 + np.arange(-0.05, 0.0501, 0.005)
+
+
 class _Budget(Exception):
     pass
 
@@ -39,17 +43,24 @@ class Problem:
     tau_s: float
     offsets: np.ndarray
     ctx: Context
+    #: the train load factor λ (``train.load_factor``) is profiled within 1 ± this [-]
+    load_tolerance: float = 0.0
 
 
 @dataclass
 class Evaluation:
-    """One evaluated hypothesis: residual r (n_ch × n, range-weighted), model m, τ, gains."""
+    """One evaluated hypothesis: residual r (n_ch × n, range-weighted), model m, τ, gains
+    (per channel: the load factor, or a sensor's own gain where one is a term) and the
+    profiled train load factor [-]."""
 
     r: np.ndarray
     m: np.ndarray
     tau_s: float
     gains: np.ndarray
     ok: bool = True
+    load_factor: float = 1.0
+    #: (RSS, speed factor) of the same run read at other speeds (:func:`_speed_probe`)
+    speed_probe: tuple | None = None
 
     @property
     def rss(self) -> float:
@@ -83,9 +94,18 @@ def scenario_of(p: Problem, terms: list) -> Scenario:
     return sc
 
 
-def evaluate(p: Problem, terms: list) -> Evaluation:
-    """Simulate the hypothesis and form its residual (τ re-fitted within ± 0.3 s when the
-    speed is among the parameters, since speed and clock offset trade off)."""
+def evaluate(p: Problem, terms: list, speed_scales=None) -> Evaluation:
+    """Simulate the hypothesis and form its residual, with the clock offset τ re-fitted within
+    ± 0.3 s and the train load factor λ profiled in closed form.
+
+    The bridge is linear, so a train whose every mass is λ times the model's (payload)
+    loads it λ times as much: exactly for moving forces, to first order in the vehicle's own
+    dynamics for sprung vehicles.  λ is therefore one least-squares gain common to all channels
+    that carry no sensor-gain term, bounded to 1 ± ``p.load_tolerance`` — a confounder of
+    the passage, like its speed, not physics of the bridge.
+
+    With ``speed_scales`` (speed factors [-]) the evaluation also carries ``speed_probe``:
+    see :func:`_speed_probe`."""
     fit = p.fit
     sc = scenario_of(p, terms)
     w = fit.weights()[:, None]
@@ -97,9 +117,15 @@ def evaluate(p: Problem, terms: list) -> Evaluation:
     gain_ch = [fit.names.index(c.sensor) for c, _ in terms if c.kind == "sensor_gain"]
     yo = fit.y - p.offsets[:, None]
 
-    def resid(tau):
-        m = pred.on_grid(fit.t, tau)
-        g = np.ones(fit.n_channels)
+    common = [k for k in range(fit.n_channels) if k not in gain_ch]
+
+    def resid(tau, scale=1.0):
+        m = pred.on_grid(fit.t, tau, scale)
+        lam = 1.0
+        if p.load_tolerance > 0 and common:
+            mw, yw = m[common] * w[common], yo[common] * w[common]
+            lam = float(np.clip(np.sum(yw * mw) / max(np.sum(mw * mw), 1e-300), 1 - p.load_tolerance, 1 + p.load_tolerance))
+        g = np.full(fit.n_channels, lam)
         for k in gain_ch:
             g[k] = np.clip(np.dot(yo[k], m[k]) / max(np.dot(m[k], m[k]), 1e-300), 0.2, 5.0)
         return (yo - g[:, None] * m) * w, m, g
@@ -115,7 +141,31 @@ def evaluate(p: Problem, terms: list) -> Evaluation:
                                    method="bounded", options={"xatol": 0.01 * dt})
     tau = float(res.x)
     r, m, g = resid(tau)
-    return Evaluation(r, m, tau, g)
+    lam = float(g[common[0]]) if common else 1.0
+    out = Evaluation(r, m, tau, g, load_factor=lam)
+    if speed_scales is not None:
+        out.speed_probe = _speed_probe(resid, grid, speed_scales)
+    return out
+
+
+def _speed_probe(resid, tau_grid, scales) -> tuple[float, float]:
+    """(least RSS, speed factor s) of the prediction read at s times its speed
+    (:meth:`Prediction.on_grid` ``time_scale``) with the clock offset searched on ``tau_grid``;
+    s refined by a parabola through the best grid point and its neighbours.  No simulation:
+    a cheap look at where the speed of a hypothesis wants to go."""
+    J = np.array([min(float(np.sum(resid(t_, s_)[0] ** 2)) for t_ in tau_grid) for s_ in scales])
+    i = int(np.argmin(J))
+    s_best = float(scales[i])
+    if 0 < i < len(scales) - 1:
+        den = J[i - 1] - 2 * J[i] + J[i + 1]
+        if den > 0:
+            s_best += float(0.5 * (J[i - 1] - J[i + 1]) / den * (scales[1] - scales[0]))
+    return float(J[i]), s_best
+
+
+def sensor_gain(ev: Evaluation, k: int) -> float:
+    """The gain of sensor ``k`` itself: its fitted channel gain over the load factor [-]."""
+    return float(ev.gains[k] / ev.load_factor)
 
 
 def _values_of(terms_params, x):
@@ -132,9 +182,9 @@ def _tracked_runner(p: Problem):
     count = [0]
     best: dict = {"rss": np.inf}
 
-    def run_terms(terms):
+    def run_terms(terms, speed_scales=None):
         count[0] += 1
-        ev = evaluate(p, terms)
+        ev = evaluate(p, terms, speed_scales)
         if ev.rss < best["rss"]:
             best.update(rss=ev.rss, terms=[(c, dict(v)) for c, v in terms], ev=ev)
         return ev
@@ -161,7 +211,7 @@ def calibrate(p: Problem, fixed: list, cand: Candidate | None, max_sims: int = 4
         run_terms(terms + [(cand, {})])
         ev = best["ev"]
         k = p.fit.names.index(cand.sensor)
-        best["terms"][-1] = (cand, {"gain": float(ev.gains[k])})
+        best["terms"][-1] = (cand, {"gain": sensor_gain(ev, k)})
         return _refit(p, best, count, t0, max_sims, run_terms)
     if cand.method == "harmonic":
         return _harmonic(p, terms, cand, best, count, t0, run_terms, max_sims)
@@ -174,16 +224,22 @@ def calibrate(p: Problem, fixed: list, cand: Candidate | None, max_sims: int = 4
     has_speed = cand.kind in ("speed", "speed_change") or any(c.kind in ("speed", "speed_change") for c, _ in terms)
     sp = _speed_candidate(p)
     v_al = float(p.base["train"]["speed_m_per_s"])
-    scanned = []
+    scanned, probes = [], []
+    scales = None if has_speed else SPEED_PROBE_SCALES
     for s in cand.scan:
         v = dict(start)
         v[cand.params[0].name] = cand.params[0].value(s)
-        scanned.append((run_terms(terms + [(cand, v)]).rss, v, v_al))
-    scanned.sort(key=lambda e: e[0])
-    if not has_speed:  # the two best scan points at ± 2.5 % speed
-        for rss, v, _ in scanned[:2]:
-            for d in (-0.025, 0.025):
-                scanned.append((run_terms(terms + [(cand, v), (sp, {"speed_m_per_s": v_al * (1 + d)})]).rss, v, v_al * (1 + d)))
+        ev = run_terms(terms + [(cand, v)], scales)
+        scanned.append((ev.rss, v, v_al))
+        if ev.speed_probe is not None:
+            probes.append((ev.speed_probe[0], v, v_al * ev.speed_probe[1]))
+    if probes:
+        # the misfit is sharply multimodal in the speed (a 0.5 % error can triple it), and the
+        # aligned speed was fitted without the missing physics: rank the scan points by their
+        # speed probe and run the two best at the speed each prefers
+        probes.sort(key=lambda e: e[0])
+        for _, v, v_p in probes[:2]:
+            scanned.append((run_terms(terms + [(cand, v), (sp, {"speed_m_per_s": v_p})]).rss, v, v_p))
     v_start = v_al
     if scanned:
         _, start, v_start = min(scanned, key=lambda e: e[0])
@@ -242,7 +298,7 @@ def _refit(p, best, count, t0, max_sims, run_terms):
     out_terms = []
     for c, v in best["terms"]:
         if c.kind == "sensor_gain":
-            v = {"gain": float(best["ev"].gains[p.fit.names.index(c.sensor)])}
+            v = {"gain": sensor_gain(best["ev"], p.fit.names.index(c.sensor))}
         out_terms.append((c, v))
     return Fitted(out_terms, best["ev"], count[0], time.perf_counter() - t0, msg)
 

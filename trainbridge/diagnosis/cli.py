@@ -12,6 +12,8 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--max-sims", type=int, default=40, help="simulation budget per candidate calibration (default 40)")
     p.add_argument("--band-hz", type=float, default=None, help="upper edge of the compared band [Hz] (default min(0.35 fs, 30))")
     p.add_argument("--no-second", action="store_true", help="do not look for a second effect")
+    p.add_argument("--load-tolerance", type=float, default=0.10,
+                   help="fit the train load factor within 1 ± this [-] (default 0.10; 0 = the scenario's loads are known)")
     p.add_argument("--no-plots", action="store_true", help="report.html without plots")
 
 
@@ -19,7 +21,8 @@ def main(args) -> int:
     from .diagnose import diagnose
 
     res = diagnose(args.scenario, args.recording, args.out, workers=args.workers, max_sims=args.max_sims,
-                   f_cut_hz=args.band_hz, second_effect=not args.no_second, plots=not args.no_plots)
+                   f_cut_hz=args.band_hz, second_effect=not args.no_second, plots=not args.no_plots,
+                   load_tolerance=args.load_tolerance)
     for s in res["sentences"]:
         print(s)
     print(f"chosen: {', '.join(res['chosen'])}  ({res['wall_time_s']:.1f} s) -> {args.out}")

@@ -169,8 +169,14 @@ def shortlist(cells, feats, lib, ctx, al, fit, max_physics: int = 6) -> list[tup
     return out
 
 
+#: default bound of the train load factor profiled in the alignment: axle loads of a passage
+#: are seldom known to better than ± 10 % (payload, passengers, water and fuel) [-]
+LOAD_TOLERANCE = 0.10
+
+
 def diagnose(scenario, recording, out_dir=None, *, workers: int = 2, max_sims: int = 40, f_cut_hz: float | None = None,
-             max_physics: int = 7, second_effect: bool = True, recording_name: str | None = None, plots: bool = True) -> dict:
+             max_physics: int = 7, second_effect: bool = True, recording_name: str | None = None, plots: bool = True,
+             load_tolerance: float = LOAD_TOLERANCE) -> dict:
     """Diagnose ``recording`` against the nominal ``scenario``.
 
     Parameters
@@ -183,6 +189,9 @@ def diagnose(scenario, recording, out_dir=None, *, workers: int = 2, max_sims: i
     f_cut_hz : float, optional  Upper edge of the compared band [Hz].
     max_physics : int  Most physics candidates calibrated [-].
     second_effect : bool  Try a second effect on top of the first.
+    load_tolerance : float  The train load factor (``train.load_factor``) is fitted within
+        1 ± this, as a confounder of the passage; 0 keeps the scenario's loads (a weighed
+        train) [-].
 
     Returns
     -------
@@ -198,14 +207,16 @@ def diagnose(scenario, recording, out_dir=None, *, workers: int = 2, max_sims: i
     base = sc.with_value("train.speed_m_per_s", al.speed_m_per_s)
     ctx = Context.of(base)
     lib = library(ctx)
-    prob = Problem(base, fit, settings, al.time_offset_s, al.offsets, ctx)
+    if not 0.0 <= load_tolerance < 0.5:
+        raise ValueError(f"load_tolerance must be in [0, 0.5), got {load_tolerance}")
+    prob = Problem(base, fit, settings, al.time_offset_s, al.offsets, ctx, load_tolerance)
     # the baseline: nominal with the speed refitted at unit gains (the alignment profiled them)
     none = calibrate(prob, [], lib["speed"], max_sims)
     v_none = none.terms[0][1]["speed_m_per_s"]
     base = sc.with_value("train.speed_m_per_s", v_none)
     ctx = Context.of(base)
     lib = library(ctx)
-    prob = Problem(base, fit, settings, none.evaluation.tau_s, al.offsets, ctx)
+    prob = Problem(base, fit, settings, none.evaluation.tau_s, al.offsets, ctx, load_tolerance)
     none = Fitted([], none.evaluation, none.n_sims, none.wall_s)
     raw = predict(sc, fit, settings, 0.0).on_grid(fit.t, 0.0)
     n = fit.y.size
@@ -282,12 +293,14 @@ def diagnose(scenario, recording, out_dir=None, *, workers: int = 2, max_sims: i
     final = chosen_fit or none
     # significant offsets are a found effect: the nominal's misfit keeps them
     off_insig = np.where(al.offset_significant, 0.0, al.offsets)
+    m_none = none.evaluation.m * none.evaluation.gains[:, None]  # aligned: with the load factor
     wall = time.perf_counter() - t_wall
     result = {
         "scenario": sc.source, "recording": recording_name or (str(recording) if not hasattr(recording, "columns") else "<frame>"),
         "alignment": {**al.to_dict(fit),
                       "nrmse_nominal_unaligned": float(np.mean(fit.nrmse(raw))),
-                      "nrmse_aligned": float(np.mean(fit.nrmse(none.evaluation.m, al.offsets))),
+                      "nrmse_aligned": float(np.mean(fit.nrmse(m_none, al.offsets))),
+                      "load_factor": none.evaluation.load_factor, "load_tolerance": load_tolerance,
                       "nrmse_noise_floor": float(np.mean(noise_nrmse)),
                       "compared_band_hz": [0.0, fit.f_cut_hz], "fit_rate_hz": fit.fs_hz,
                       "calibration_solver": {"dt_s": settings.dt_s, "max_frequency_hz": settings.max_frequency_hz}},
@@ -301,11 +314,12 @@ def diagnose(scenario, recording, out_dir=None, *, workers: int = 2, max_sims: i
         "chosen_terms": [{"effect": c.kind, "key": c.key, "parameters": {**v, **({"sensor": c.sensor} if c.sensor else {})}}
                          for c, v in (chosen_fit.terms if chosen_fit else []) if c.kind != "speed"],
         "speed_m_per_s_final": _final_speed(chosen_fit, v_none),
-        "nrmse": {"nominal_aligned": float(np.mean(fit.nrmse(none.evaluation.m, off_insig))),
+        "load_factor_final": final.evaluation.load_factor,
+        "nrmse": {"nominal_aligned": float(np.mean(fit.nrmse(m_none, off_insig))),
                   "calibrated": float(np.mean(fit.nrmse(final.evaluation.m * final.evaluation.gains[:, None], al.offsets))),
                   "noise_floor": float(np.mean(noise_nrmse)),
                   "per_sensor": {nm: {"nominal": float(a), "calibrated": float(b), "noise": float(c_)} for nm, a, b, c_ in
-                                 zip(fit.names, fit.nrmse(none.evaluation.m, off_insig),
+                                 zip(fit.names, fit.nrmse(m_none, off_insig),
                                      fit.nrmse(final.evaluation.m * final.evaluation.gains[:, None], al.offsets), noise_nrmse)}},
         "selection": {"criterion": "BIC with effective sample size n_eff = sum n/tau_int; accept if dBIC > 10 and >= 30 % of the misfit above noise removed",
                       "n_samples": n, "n_eff_baseline": n_eff0},
@@ -313,7 +327,7 @@ def diagnose(scenario, recording, out_dir=None, *, workers: int = 2, max_sims: i
         "simulations": al.n_runs + 2 + sum(f.n_sims for f in fitted) + sum(r["_fit"].n_sims for r in steps) + (polish.n_sims if polish else 0),
     }
     cal_sc = calibrated_scenario(sc, al, final, ctx, fit, v_none)
-    result["_arrays"] = {"t": fit.t, "y": yo, "nominal": none.evaluation.m, "calibrated": final.evaluation.m * final.evaluation.gains[:, None],
+    result["_arrays"] = {"t": fit.t, "y": yo, "nominal": m_none, "calibrated": final.evaluation.m * final.evaluation.gains[:, None],
                          "names": fit.names, "quantities": fit.quantities, "t_on": t_on, "t_off": t_off, "cells": cells,
                          "bands": [b.name for b in bands]}
     result["_calibrated_scenario"] = cal_sc
@@ -363,8 +377,9 @@ def _row(f: Fitted, ref: Fitted, n, n_eff, rss_noise, fit, al, why, free_mask=No
 def _offset_row(k, name, fit, al, none):
     off0 = al.offsets.copy()
     off0[k] = 0.0
-    nb = float(np.mean(fit.nrmse(none.evaluation.m, off0)))
-    na = float(np.mean(fit.nrmse(none.evaluation.m, al.offsets)))
+    m = none.evaluation.m * none.evaluation.gains[:, None]
+    nb = float(np.mean(fit.nrmse(m, off0)))
+    na = float(np.mean(fit.nrmse(m, al.offsets)))
     return {"effect": "sensor_offset", "key": f"sensor_offset:{name}", "parameters": {"sensor": name, "offset": float(al.offsets[k])},
             "location_m": None, "nrmse_before": nb, "nrmse_after": na, "score": float("inf"),
             "reason": "estimated in the alignment from the quiet approach (the model reads zero there)"}
@@ -384,6 +399,7 @@ def calibrated_scenario(sc: Scenario, al, final: Fitted, ctx: Context, fit, v_de
     v = _final_speed(final, v_default)
     tau = final.evaluation.tau_s
     out = sc.with_value("train.speed_m_per_s", float(v))
+    out = out.with_value("train.load_factor", float(sc["train"]["load_factor"] * final.evaluation.load_factor))
     lead = sc["train"]["lead_in_m"] + v * tau
     shift = v * tau if lead >= 0 else -sc["train"]["lead_in_m"]
     lead_old = sc["train"]["lead_in_m"]
@@ -448,6 +464,12 @@ def sentences(result: dict, fit) -> list[str]:
     out = [f"The recording was first aligned with the model: its clock is offset by {a['time_offset_s']:+.3f} s and the train ran at "
            f"{v * 3.6:.1f} km/h, {100 * (v / a['speed_nominal_m_per_s'] - 1):+.1f} % from the nominal {a['speed_nominal_m_per_s'] * 3.6:.1f} km/h"
            f" (alignment alone: {a['speed_m_per_s'] * 3.6:.1f} km/h; refitted with the chosen physics)."]
+    lam = result.get("load_factor_final", 1.0)
+    if abs(lam - 1.0) >= 0.005:
+        out.append(f"The train is {100 * abs(lam - 1):.1f} % {'heavier' if lam > 1 else 'lighter'} than the scenario says "
+                   f"(load factor {lam:.3f}, fitted as a confounder within ± {100 * a['load_tolerance']:.0f} %: "
+                   "the bridge responds in proportion to the axle loads)"
+                   + (", at the bound: check the train's weight." if abs(lam - 1) >= 0.999 * a["load_tolerance"] else "."))
     offs = [n for n, c in a["channels"].items() if c["offset_significant"]]
     if offs:
         out.append("Sensors " + ", ".join(offs) + " have a zero offset (they do not read zero before the train arrives); it was removed.")

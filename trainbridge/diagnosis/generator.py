@@ -191,7 +191,7 @@ def nominal_dict(vehicle: str = "sprung", n_cars: int = 3, speed_m_per_s: float 
 
 def make_case(name: str, seed: int = 0, vehicle: str = "sprung", clock_offset_s: float = 0.3,
               speed_error: float = 0.015, fs_hz: float = 200.0, filter_hz: float = 40.0,
-              noise: tuple = (0.01, 0.03)) -> Case:
+              noise: tuple = (0.01, 0.03), load_error: float = 0.0) -> Case:
     """Generate case ``name`` (see :data:`CASES`).
 
     Parameters
@@ -206,6 +206,8 @@ def make_case(name: str, seed: int = 0, vehicle: str = "sprung", clock_offset_s:
     filter_hz : float  Corner of the causal 4th-order Butterworth anti-alias filter [Hz].
     noise : (float, float)  Noise std as a fraction of the channel peak: static channels,
         accelerations [-].
+    load_error : float  The truth's train is 1 + this times as heavy as the nominal's
+        (``train.load_factor``: every vehicle mass) [-].
     """
     from .. import run
 
@@ -225,6 +227,7 @@ def make_case(name: str, seed: int = 0, vehicle: str = "sprung", clock_offset_s:
     elif vehicle == "planar":
         tr["train"]["cars"] = [{"model": "planar_car", "preset": _true_car_file(), "count": 3}]
     tr["train"]["speed_m_per_s"] = v_true
+    tr["train"]["load_factor"] = 1.0 + load_error
     tr["train"]["lead_in_m"] += clock_offset_s * v_true
     tr["bridge"].update(elements_per_span=60, n_modes=30)
     tr["solver"].update(dt_s=0.001, output_dt_s=0.001, tail_s=3.0)
@@ -257,6 +260,6 @@ def make_case(name: str, seed: int = 0, vehicle: str = "sprung", clock_offset_s:
         levels[s["name"]] = sig
         clean[s["name"]] = x
         rec[s["name"]] = x + rng.normal(0.0, sig, len(x))
-    info = {"clock_offset_s": clock_offset_s, "speed_error": speed_error, "speed_true_m_per_s": v_true,
+    info = {"clock_offset_s": clock_offset_s, "speed_error": speed_error, "load_error": load_error, "speed_true_m_per_s": v_true,
             "noise_std": levels, "filter_hz": filter_hz, "fs_hz": fs_hz, "vehicle": vehicle, "seed": seed}
     return Case(name, concealed, nominal, truth, pd.DataFrame(rec), pd.DataFrame(clean), info)

@@ -149,10 +149,14 @@ class Prediction:
     Y: np.ndarray
     frequencies_hz: list = field(default_factory=list)
 
-    def on_grid(self, t: np.ndarray, tau_s: float) -> np.ndarray:
+    def on_grid(self, t: np.ndarray, tau_s: float, time_scale: float = 1.0) -> np.ndarray:
         """The prediction at recording times ``t`` for time offset ``tau_s`` [s] (model at rest
-        before its start, held at its last value after its end)."""
-        tt = t - tau_s
+        before its start, held at its last value after its end).
+
+        ``time_scale`` s reads the model at (t − τ)·s: the train's position x(t) = −lead + v·t
+        at speed s·v is x(s·t) at speed v, so this is the same passage at s times the speed,
+        exactly for its quasi-static response (its free vibration is sped up too) [-]."""
+        tt = (t - tau_s) * time_scale
         return np.array([np.interp(tt, self.tm, s, left=s[0], right=s[-1]) for s in self.Y])
 
 

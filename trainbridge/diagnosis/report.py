@@ -97,7 +97,7 @@ def _html(result: dict, plots: bool) -> str:
              f"{result['simulations']} simulations.</p>"]
     al = result["alignment"]
     parts.append("<h2>Alignment (checked before any physics is blamed)</h2><table><tr><th>quantity</th><th>value</th></tr>")
-    for k in ("time_offset_s", "speed_nominal_m_per_s", "speed_m_per_s", "speed_error_percent", "nrmse_nominal_unaligned", "nrmse_aligned", "nrmse_noise_floor"):
+    for k in ("time_offset_s", "speed_nominal_m_per_s", "speed_m_per_s", "speed_error_percent", "load_factor", "nrmse_nominal_unaligned", "nrmse_aligned", "nrmse_noise_floor"):
         parts.append(f"<tr><td>{k}</td><td>{al[k]:.5g}</td></tr>")
     parts.append("</table><table><tr><th>sensor</th><th>offset</th><th>significant</th><th>free gain</th><th>gain outlier</th><th>noise std</th></tr>")
     for n, c in al["channels"].items():

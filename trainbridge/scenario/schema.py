@@ -97,6 +97,9 @@ TRAIN = Section({
     "speed_m_per_s": F("float", doc="speed at t = 0", unit="m/s", lo=0.0, hi=150.0, lo_open=True),
     "direction": F("str", "forward", "'forward' runs from x = 0 to the far end; 'backward' the other way", choices=("forward", "backward")),
     "lead_in_m": F("float", 1.0, "distance of the front axle before the bridge at t = 0", "m", lo=0.0, hi=1e4),
+    "load_factor": F("float", 1.0, "every vehicle mass and inertia (and every given axle load) is multiplied by this, "
+                     "so every static axle load scales by it: the payload of a passage, which is seldom known "
+                     "to better than a few per cent", "-", lo=0.5, hi=2.0),
 }, required=True, doc="The train and its speed; cars are listed in [[train.cars]].",
    subsections={"cars": CAR})
 
