@@ -86,8 +86,9 @@ def test_control_with_noise_only_says_none(tmp_path):
 
 @pytest.mark.slow
 def test_control_of_a_lighter_train_says_none(tmp_path):
-    """The control recorded under a 6 % lighter train: the load factor takes it, no physics
-    (without it the static misfit would be blamed on the structure)."""
+    """The control recorded under a 6 % lighter train: the load factor takes it and no physics
+    is added.  With ``load_tolerance=0`` the answer is also "none", but the misfit stays at
+    NRMSE 0.025 against noise 0.0055, unexplained (measured 18 Dec 2026)."""
     from trainbridge.diagnosis import diagnose
     from trainbridge.diagnosis.generator import make_case
 
