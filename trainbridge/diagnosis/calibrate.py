@@ -234,7 +234,7 @@ def calibrate(p: Problem, fixed: list, cand: Candidate | None, max_sims: int = 4
         if ev.speed_probe is not None:
             probes.append((ev.speed_probe[0], v, v_al * ev.speed_probe[1]))
     if probes:
-        # the misfit is sharply multimodal in the speed (a 0.5 % error can triple it), and the
+        # the misfit is sharply multimodal in the speed (0.2 % off nearly tripled it), and the
         # aligned speed was fitted without the missing physics: rank the scan points by their
         # speed probe and run the two best at the speed each prefers
         probes.sort(key=lambda e: e[0])
