@@ -11,7 +11,9 @@ positive sequence) in a Gaussian BIC:
 
 and an effect is accepted when ΔBIC > 10 ("very strong" evidence, Kass & Raftery 1995) *and*
 it removes at least 30 % of the misfit above the noise floor (RSS − RSS_noise), so that
-model-form error alone (which every calibrated effect can nibble at) does not pass as physics.
+model-form error alone (which every calibrated effect can nibble at) does not pass as physics,
+*and* the misfit it removes is at least half the noise's own RSS (:data:`MIN_NOISE_SHARE`), so
+that when the alignment has left little above the noise a 30 % nibble of it does not pass.
 A damping or added-mass hypothesis must also remove ≥ 30 % of the excess misfit of the free
 vibration after the train has left (the bridge alone): a change of bridge damping or mass that
 only helps while the train is on the span is vehicle interaction (REFERENCE §4).
@@ -44,6 +46,12 @@ from .signals import comb_ratio, dominant_frequency, effective_sample_size
 
 DELTA_BIC = 10.0
 MIN_EXCESS_CUT = 0.30
+#: least misfit an accepted effect must remove, as a fraction of the noise's own share of the
+#: misfit (RSS_noise): an effect that explains less than half of what the noise holds cannot be
+#: told from fitting noise and model-form error once the alignment has removed the rest (a
+#: 0.06 mm "irregularity" removed 0.15 of it in a planar-car control; the weakest real effect
+#: of the generated cases, the wheel flat, removes 1.6) [-]
+MIN_NOISE_SHARE = 0.5
 #: least comb ratio (:func:`~trainbridge.diagnosis.signals.comb_ratio`) of the recorded
 #: accelerations on the span at the wheel-revolution frequency v/(2πR) for the wheel-flat
 #: candidate to be tried: generated cases gave 0.27 (sprung-mass nominal) and 0.048 (planar
@@ -370,7 +378,9 @@ def _row(f: Fitted, ref: Fitted, n, n_eff, rss_noise, fit, al, why, free_mask=No
             "location_m": location_m(c, v), "nrmse_before": nb, "nrmse_after": na, "score": float(score),
             "delta_k": dk, "excess_misfit_removed": float(cut), "simulations": f.n_sims, "calibration_wall_s": f.wall_s,
             "reason": why, "all_terms": [{"effect": cc.kind, "parameters": vv} for cc, vv in f.terms],
-            "_accept": bool(score > DELTA_BIC and cut >= MIN_EXCESS_CUT and f.evaluation.ok and signature_ok), "_fit": f,
+            "misfit_removed_vs_noise": float((rss0 - rss1) / max(rss_noise, 1e-30)),
+            "_accept": bool(score > DELTA_BIC and cut >= MIN_EXCESS_CUT and (rss0 - rss1) >= MIN_NOISE_SHARE * rss_noise
+                            and f.evaluation.ok and signature_ok), "_fit": f,
             "_keys": [cc.key for cc, _ in f.terms]}
 
 
