@@ -26,8 +26,9 @@ def fryba_midspan(alpha, t, n_terms=60):
     return 2 * P * L**3 / (np.pi**4 * E * I) * terms.sum(axis=0)
 
 
-def moving_force(alpha, dt, n_modes=20, damping=None, elements=40):
+def moving_force(alpha, dt, n_modes=20, damping=None, elements=40, load_factor=1.0):
     sc = load_scenario(EXAMPLES / "fryba_moving_force.toml").with_value("bridge.elements_per_span", elements)
+    sc = sc.with_value("train.load_factor", load_factor)
     sc = sc.with_value("train.speed_m_per_s", 2 * alpha * F1 * L).with_value("solver.dt_s", dt)
     sc = sc.with_value("bridge.n_modes", n_modes).with_value("solver.tail_s", 0.0)
     if damping:
@@ -66,10 +67,7 @@ def test_load_factor_scales_the_moving_force_response():
     """The bridge is linear: ``train.load_factor`` λ = 1.07 multiplies every sensor history of
     a moving-force passage by λ (to solver round-off), the time axis unchanged."""
     ref = moving_force(0.3, dt=2e-3, n_modes=6)
-    sc = load_scenario(EXAMPLES / "fryba_moving_force.toml").with_value("bridge.elements_per_span", 40)
-    sc = sc.with_value("train.speed_m_per_s", 2 * 0.3 * F1 * L).with_value("solver.dt_s", 2e-3)
-    sc = sc.with_value("bridge.n_modes", 6).with_value("solver.tail_s", 0.0).with_value("train.load_factor", 1.07)
-    heavy = trainbridge.run(sc)
+    heavy = moving_force(0.3, dt=2e-3, n_modes=6, load_factor=1.07)
     assert np.array_equal(heavy.sensors["time_s"], ref.sensors["time_s"])
     for col in ref.sensors.columns.drop("time_s"):
         a, b = ref.sensors[col].to_numpy(), heavy.sensors[col].to_numpy()

@@ -387,7 +387,7 @@ def _row(f: Fitted, ref: Fitted, n, n_eff, rss_noise, fit, al, why, free_mask=No
 def _offset_row(k, name, fit, al, none):
     off0 = al.offsets.copy()
     off0[k] = 0.0
-    m = none.evaluation.m * none.evaluation.gains[:, None]
+    m = none.evaluation.m * none.evaluation.gains[:, None]  # the aligned nominal (load factor in)
     nb = float(np.mean(fit.nrmse(m, off0)))
     na = float(np.mean(fit.nrmse(m, al.offsets)))
     return {"effect": "sensor_offset", "key": f"sensor_offset:{name}", "parameters": {"sensor": name, "offset": float(al.offsets[k])},
