@@ -115,14 +115,18 @@ def main(argv=None) -> int:
         rows.append(m)
         print(json.dumps(m), flush=True)
         atomic_write_json(out / "results.json", {"vehicle": a.vehicle, "seed": a.seed, "rows": rows})
-    print("\nconfusion (row: concealed, columns: chosen)")
-    print(f"{'case':28s} | chosen | ok | param err % | NRMSE nom/aligned/cal/noise | cut | wall s")
-    for r in rows:
-        pe = ", ".join(f"{k}:{v['error_percent']:+.1f}" if v["error_percent"] is not None else f"{k}:missing" for k, v in r["parameters"].items())
-        print(f"{r['case']:28s} | {'+'.join(r['chosen'])} | {r['identified']} | {pe} | {r['nrmse_nominal_unaligned']:.4f}/"
-              f"{r['nrmse_before']:.4f}/{r['nrmse_after']:.4f}/{r['nrmse_noise_only']:.4f} | {r['misfit_cut_above_noise']:.1f} | {r['wall_time_s']:.0f}")
-    print("\n" + confusion(rows))
+    print_tables(rows, lambda r: ", ".join(f"{k}:{v['error_percent']:+.1f}" if v["error_percent"] is not None else f"{k}:missing"
+                                           for k, v in r["parameters"].items()))
     return 0
+
+
+def print_tables(rows, parameter_text) -> None:
+    """One line per case (``parameter_text(row)``: the parameter errors) and the confusion table."""
+    print(f"\n{'case':28s} | chosen | ok | param err % | NRMSE aligned/cal/noise | cut | wall s")
+    for r in rows:
+        print(f"{r['case']:28s} | {'+'.join(r['chosen'])} | {r['identified']} | {parameter_text(r)} | {r['nrmse_before']:.4f}/"
+              f"{r['nrmse_after']:.4f}/{r['nrmse_noise_only']:.4f} | {r['misfit_cut_above_noise']:.1f} | {r['wall_time_s']:.0f}")
+    print("\nconfusion (row: concealed, columns: chosen)\n" + confusion(rows))
 
 
 if __name__ == "__main__":

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .errors import InputError
 from .irregularity import TrackIrregularity, sampling, spectra
 from .scenario import Scenario
 from .train import Train
@@ -26,6 +27,11 @@ def build_irregularity(scenario: Scenario, train: Train) -> TrackIrregularity | 
         if e["source"] == "csv":
             cols = {c: (e["column"] if c == "vertical_m" else c) for c in comps}
             prof = TrackIrregularity.from_csv(scenario.resolve_path(e["file"]), e["x_column"], cols, e["scale"])
+            try:   # x_start_m / x_end_m window a measured profile as they do the generated ones
+                prof = prof.cropped(e["x_start_m"], e["x_end_m"])
+            except ValueError as err:
+                raise InputError(scenario.source, "effects.track_irregularity.x_start_m/x_end_m",
+                                 f"{err} of {e['file']}; allowed: a window holding the profile's stations") from None
         elif e["source"] == "harmonic":
             prof = None
             for c in comps:

@@ -46,3 +46,34 @@ def test_values_at_reads_every_component_as_value_does():
     assert not v[1].any() and not v[3].any()
     outside = (q < x[0]) | (q > x[-1])
     assert outside.any() and not v[:, outside].any()
+
+
+def test_a_measured_profile_is_windowed_by_x_start_and_x_end(tmp_path):
+    """``x_start_m`` / ``x_end_m`` of a ``csv`` irregularity keep only the stations inside
+    (until 25 Dec 2026 they were silently ignored for measured profiles); a window without two
+    stations is one clear error naming the field."""
+    import pandas as pd
+
+    from trainbridge.diagnosis.generator import nominal_dict
+    from trainbridge.errors import InputError
+    from trainbridge.scenario import load_scenario
+    from trainbridge.track import build_irregularity
+    from trainbridge.train import build_train
+
+    x = np.arange(-60.0, 120.0, 0.1)
+    pd.DataFrame({"x_m": x, "vertical_m": 1e-3 * np.sin(2 * np.pi * x / 7.0)}).to_csv(tmp_path / "p.csv", index=False)
+
+    def irregularity(**window):
+        d = nominal_dict("planar", n_cars=1)
+        d["effects"]["track_irregularity"] = [{"source": "csv", "file": str(tmp_path / "p.csv"), **window}]
+        sc = load_scenario(d)
+        return build_irregularity(sc, build_train(sc))
+
+    probe = np.array([-20.0, -4.0, 10.0, 33.0, 50.0])
+    full = irregularity().value("vertical_m", probe)
+    win = irregularity(x_start_m=-5.0, x_end_m=35.0).value("vertical_m", probe)
+    inside = (probe >= -5.0) & (probe <= 35.0)
+    assert np.allclose(win[inside], full[inside], atol=1e-12) and np.all(np.abs(full[~inside]) > 1e-5)
+    assert np.all(win[~inside] == 0.0)
+    with pytest.raises(InputError, match="x_start_m/x_end_m"):
+        irregularity(x_start_m=500.0, x_end_m=600.0)

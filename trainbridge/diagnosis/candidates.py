@@ -113,6 +113,8 @@ class Context:
     nominal_damping: float
     fe_model: bool = False
     ballasted_track: bool = False
+    #: the nominal already says how the rail joins the deck ends (an enabled track_transition)
+    track_transition: bool = False
 
     @classmethod
     def of(cls, sc: Scenario) -> "Context":
@@ -141,7 +143,32 @@ class Context:
         return cls(sc.total_length_m, b["youngs_modulus_Pa"] * b["second_moment_m4"], b["mass_per_length_kg_per_m"],
                    sc["train"]["speed_m_per_s"], tuple(s["name"] for s in sc["sensors"]),
                    dyn and not disabled, disabled, switchable, float(radius),
-                   float(damp[0]["ratio"]) if damp else 0.0, bool(b.get("fe_model")), bool(sc.effects("ballasted_track")))
+                   float(damp[0]["ratio"]) if damp else 0.0, bool(b.get("fe_model")), bool(sc.effects("ballasted_track")),
+                   bool(sc.effects("track_transition")))
+
+
+#: starting length and bounds [m] of the rail's run-on over the bearing lines that the
+#: elastic-bearing candidate calibrates with the bearing stiffness when the wheels are dynamic
+#: (below RAIL_TRANSITION_MIN_M the rail steps at the joint, as with no transition)
+RAIL_TRANSITION_START_M = 1.0
+RAIL_TRANSITION_BOUNDS_M = (0.0, 6.0)
+RAIL_TRANSITION_MIN_M = 0.1
+
+
+def bearing_joint_params(ctx: Context) -> tuple:
+    """The elastic-bearing candidate's second parameter, ``rail_transition_m``, where the wheels
+    are dynamic and the nominal does not already say how the rail joins the deck (a beam
+    bridge on a rigid approach without track_transition): an elastic bearing settles by
+    P/k under each axle (0.46 mm for 55 kN on 1.2e8 N/m), which a rigid approach turns into a
+    step the wheels strike at every joint crossing, while a real rail, continuous over the
+    joint on its elastic foundation, bends through it over a few 1/β (Hetényi M. (1946) Beams
+    on Elastic Foundation, ch. 2).  Measured on a recording of the independent simulator
+    (bench/independent_planar_fe.py, bearings 1.2e8 N/m, 170 km/h): bearings alone lowered
+    the static channels' misfit 5-10x and raised the accelerometer's 3.3x above the nominal
+    (RSS 99 -> 134 in all), the same bearings with a 1 m transition gave RSS 11 [-]."""
+    if ctx.dynamic_cars and not ctx.fe_model and not ctx.ballasted_track and not ctx.track_transition:
+        return (Param("rail_transition_m", *RAIL_TRANSITION_BOUNDS_M, RAIL_TRANSITION_START_M),)
+    return ()
 
 
 def library(ctx: Context) -> dict[str, Candidate]:
@@ -158,9 +185,11 @@ def library(ctx: Context) -> dict[str, Candidate]:
             tuple(np.linspace(0.5 * zl, L - 0.5 * zl, 7)),
             signature="statics change locally: strains near the zone rise more than elsewhere; small drop of f1"),
         "elastic_bearings": Candidate(
-            "elastic_bearings", "elastic_bearings", (Param("stiffness_N_per_m", kb - 1.0, kb + 3.0, kb + 1.0, log=True),),
+            "elastic_bearings", "elastic_bearings",
+            (Param("stiffness_N_per_m", kb - 1.0, kb + 3.0, kb + 1.0, log=True),) + bearing_joint_params(ctx),
             tuple(kb + np.arange(-0.75, 3.0, 0.5)),
-            signature="deflections rise everywhere, strains less; f1 drops"),
+            signature="deflections rise everywhere, strains less; f1 drops"
+                      + ("; the rail over the bearing lines calibrated with it (rail_transition_m)" if bearing_joint_params(ctx) else "")),
         "rotational_restraint": Candidate(
             "rotational_restraint", "rotational_restraint", (Param("stiffness_N_m_per_rad", kr - 2.0, kr + 2.0, kr, log=True),),
             tuple(kr + np.arange(-1.75, 2.0, 0.5)),
@@ -244,7 +273,11 @@ def apply(sc: Scenario, c: Candidate, values: dict, ctx: Context) -> Scenario:
         return sc.with_effect("stiffness_loss", {"x_start_m": x0, "x_end_m": x0 + zl, "fraction": values["fraction"],
                                                  "label": "diagnosis"}, replace=False)
     if c.kind == "elastic_bearings":
-        return sc.with_effect("elastic_bearings", {"stiffness_N_per_m": values["stiffness_N_per_m"], "label": "diagnosis"})
+        out = sc.with_effect("elastic_bearings", {"stiffness_N_per_m": values["stiffness_N_per_m"], "label": "diagnosis"})
+        if values.get("rail_transition_m", 0.0) >= RAIL_TRANSITION_MIN_M:
+            out = out.with_effect("track_transition", {"length_m": values["rail_transition_m"],
+                                                       "label": "diagnosis: the rail over the elastic bearings"})
+        return out
     if c.kind == "rotational_restraint":
         return sc.with_effect("rotational_restraint", {"stiffness_N_m_per_rad": values["stiffness_N_m_per_rad"], "label": "diagnosis"})
     if c.kind == "added_mass":

@@ -136,11 +136,15 @@ class _Calibrations:
         self.progress.set_detail(", now ".join(x for x in (head, now) if x))
 
 
-def _run_all(tasks, workers, progress: Progress | None = None):
+def _run_all(tasks, workers, progress: Progress | None = None, client=None):
     """Fitted results of the calibration tasks (:func:`_calib_task`), in ``workers`` spawned
-    processes when more than one; each task and simulation reported on ``progress``."""
+    processes when more than one, or as tasks on the Dask cluster of ``client``
+    (``distributed.Client``); each task (and, in local processes, each simulation) reported on
+    ``progress``."""
     progress = progress or Progress(enabled=False)
     track = _Calibrations(progress, tasks)
+    if client is not None and len(tasks) > 1:
+        return _run_dask(tasks, client, track)
     if workers <= 1 or len(tasks) <= 1:
         out = []
         for i, t in enumerate(tasks):
@@ -159,6 +163,46 @@ def _run_all(tasks, workers, progress: Progress | None = None):
             "re-imports the script that called diagnose(), so a script must call it under "
             "`if __name__ == \"__main__\":`; otherwise the worker was killed (out of memory?). workers=1 runs the "
             "calibrations in this process and shows the error itself") from err
+
+
+def _run_dask(tasks, client, track):
+    """The Dask part of :func:`_run_all`: one task per calibration on the cluster; a task that
+    fails or whose worker dies raises one error naming the candidate."""
+    import os
+
+    from distributed import as_completed
+
+    futures = [client.submit(_calib_task, t, key=f"trainbridge-calibrate-{track.keys[i].replace(' ', '_')}-{os.urandom(4).hex()}",
+                             pure=False, retries=0) for i, t in enumerate(tasks)]
+    index = {f.key: i for i, f in enumerate(futures)}
+    for i in range(len(tasks)):
+        track.start(i)
+    out: list = [None] * len(tasks)
+    try:
+        for f in as_completed(futures):
+            i = index[f.key]
+            try:
+                out[i] = f.result()
+            except Exception as err:   # noqa: BLE001 - KilledWorker, a remote exception, a lost scheduler
+                raise RuntimeError(f"the calibration of {track.keys[i]} failed on the Dask cluster at "
+                                   f"{client.scheduler.address}: {type(err).__name__}: {err}") from err
+            track.end(i, out[i])
+    finally:
+        client.cancel([f for f in futures if not f.done()])
+    return out
+
+
+def dask_client(scheduler: str, timeout_s: float = 30.0):
+    """A ``distributed.Client`` connected to ``scheduler`` (``tcp://host:8786``) within
+    ``timeout_s`` [s], or one clear error (dask missing, scheduler not reachable)."""
+    try:
+        from distributed import Client
+    except ImportError as err:   # pragma: no cover - an optional dependency
+        raise InputError("--scheduler", "dask", f"needs dask[distributed] ({err})") from None
+    try:
+        return Client(scheduler, timeout=f"{timeout_s}s")
+    except (OSError, TimeoutError) as err:
+        raise InputError("--scheduler", scheduler, f"no Dask scheduler reachable there ({type(err).__name__}: {err})") from None
 
 
 def _run_pool(tasks, workers, progress, track, ctx, q, pool):
@@ -381,7 +425,8 @@ LOAD_TOLERANCE = 0.10
 
 def diagnose(scenario, recording, out_dir=None, *, workers: int = 2, max_sims: int = 40, f_cut_hz: float | None = None,
              max_physics: int = 7, second_effect: bool = True, recording_name: str | None = None, plots: bool = True,
-             load_tolerance: float = LOAD_TOLERANCE, progress: bool | str = False, exclude: tuple = ()) -> dict:
+             load_tolerance: float = LOAD_TOLERANCE, progress: bool | str = False, exclude: tuple = (),
+             client=None, scheduler: str | None = None) -> dict:
     """Diagnose ``recording`` against the nominal ``scenario``.
 
     Parameters
@@ -399,6 +444,11 @@ def diagnose(scenario, recording, out_dir=None, *, workers: int = 2, max_sims: i
         train) [-].
     exclude : tuple of str  Candidate keys left out of the library (e.g. ``("rotational_restraint",)``):
         what a diagnosis says of physics outside its vocabulary (tests/diagnosis).
+    client : distributed.Client, optional  Calibrate the candidates as tasks on this Dask
+        cluster instead of ``workers`` local processes (each worker needs trainbridge with
+        exudyn; a calibration sends its problem and returns its fit, no files are shared).
+    scheduler : str, optional  Address of a Dask scheduler (``tcp://host:8786``) to connect
+        to for the same (closed again at the end).
     progress : bool or "auto" | "on" | "off"  Report the stages (:data:`STAGES`), the
         candidates being calibrated, the simulations done out of each stage's budget and the
         time left (:class:`trainbridge.log.Progress`: one line redrawn on a terminal, INFO log
@@ -421,12 +471,19 @@ def diagnose(scenario, recording, out_dir=None, *, workers: int = 2, max_sims: i
     settings = SimSettings.for_fit(sc, fit)
     show = progress not in (False, None, "off")
     stages = STAGES if out_dir is not None else STAGES[:-1]
-    with Progress(len(stages), enabled=show) as prog, demoted("trainbridge.run"):
-        result = _pipeline(sc, fit, settings, prog, recording=recording, out_dir=out_dir, workers=workers,
-                           max_sims=max_sims, max_physics=max_physics, second_effect=second_effect,
-                           recording_name=recording_name, plots=plots, load_tolerance=load_tolerance, t_wall=t_wall,
-                           exclude=tuple(exclude))
-        prog.close(f"diagnosis done: {prog.done_all} simulations in {duration_text(time.perf_counter() - t_wall)}")
+    own = client is None and scheduler is not None
+    if own:
+        client = dask_client(scheduler)
+    try:
+        with Progress(len(stages), enabled=show) as prog, demoted("trainbridge.run"):
+            result = _pipeline(sc, fit, settings, prog, recording=recording, out_dir=out_dir, workers=workers,
+                               max_sims=max_sims, max_physics=max_physics, second_effect=second_effect,
+                               recording_name=recording_name, plots=plots, load_tolerance=load_tolerance, t_wall=t_wall,
+                               exclude=tuple(exclude), client=client)
+            prog.close(f"diagnosis done: {prog.done_all} simulations in {duration_text(time.perf_counter() - t_wall)}")
+    finally:
+        if own:
+            client.close()
     return result
 
 
@@ -437,7 +494,7 @@ STAGES = ("aligning clock, speed and offsets", "baseline: refitting the speed",
 
 
 def _pipeline(sc, fit, settings, prog: Progress, *, recording, out_dir, workers, max_sims, max_physics, second_effect,
-              recording_name, plots, load_tolerance, t_wall, exclude=()) -> dict:
+              recording_name, plots, load_tolerance, t_wall, exclude=(), client=None) -> dict:
     """:func:`diagnose` after its inputs are read: align → locate → shortlist → calibrate →
     select → report, each stage announced on ``prog``."""
     prog.stage(STAGES[0])
@@ -488,8 +545,10 @@ def _pipeline(sc, fit, settings, prog: Progress, *, recording, out_dir, workers,
     short = shortlist(cells, feats, lib, ctx, al, fit, max_physics)
     log.info("shortlist: %s", ", ".join(k for k, _ in short) or "nothing misfits above the noise")
     n_workers = min(workers, len(short)) if len(short) > 1 else 1
-    prog.stage(f"{STAGES[3]}, {len(short)} on {n_workers} worker{'s' if n_workers > 1 else ''}", total=0)
-    fitted = _run_all([(prob, [], lib[k], max_sims) for k, _ in short], workers, prog)
+    where = f"the Dask cluster at {client.scheduler.address}" if client is not None and len(short) > 1 else \
+        f"{n_workers} worker{'s' if n_workers > 1 else ''}"
+    prog.stage(f"{STAGES[3]}, {len(short)} on {where}", total=0)
+    fitted = _run_all([(prob, [], lib[k], max_sims) for k, _ in short], workers, prog, client)
     n_eff0 = effective_sample_size(none.evaluation.r)
     # free vibration after the train has left: the bridge alone (for the damping check)
     free_mask = fit.t >= t_off + 0.2
@@ -528,7 +587,7 @@ def _pipeline(sc, fit, settings, prog: Progress, *, recording, out_dir, workers,
         others = [r for r in free if r["score"] > 0 and r["effect"] != "sensor_gain"][:3] + \
                  [r for r in free if r["effect"] == "sensor_gain"]
         if others:
-            fit2 = _run_all([(prob, chosen_fit.terms, lib[r["key"]], max_sims) for r in others], workers, prog)
+            fit2 = _run_all([(prob, chosen_fit.terms, lib[r["key"]], max_sims) for r in others], workers, prog, client)
             n_eff1 = effective_sample_size(chosen_fit.evaluation.r)
             rows2 = [_row(f, chosen_fit, n, n_eff1, rss_noise, fit, al, "second effect on top of " + chosen_fit.key, free_mask, groups)
                      for f in fit2]
@@ -589,6 +648,8 @@ def _pipeline(sc, fit, settings, prog: Progress, *, recording, out_dir, workers,
                       "free_vibration_cut_min": MIN_EXCESS_CUT,
                       "noise_share_min": MIN_NOISE_SHARE, "n_samples": n, "n_eff_baseline": n_eff0},
         "wall_time_s": wall,
+        "calibrated_on": (f"Dask cluster at {client.scheduler.address}" if client is not None
+                          else f"{workers} local worker process{'es' if workers > 1 else ''}"),
         "simulations": count_simulations(al.n_runs, fitted, [r["_fit"] for r in steps], polish_sims),
     }
     cal_sc = calibrated_scenario(sc, al, final, ctx, fit, v_none)

@@ -98,6 +98,16 @@ class TrackIrregularity:
         """A copy with every component multiplied by ``factor`` [-]."""
         return TrackIrregularity(self.x_m, {k: factor * v for k, v in self.values.items()})
 
+    def cropped(self, x_start_m: float, x_end_m: float) -> "TrackIrregularity":
+        """A copy holding only the samples within [x_start_m, x_end_m] [m] (0 outside them, as
+        outside any profile's samples); itself when every sample is inside."""
+        keep = (self.x_m >= x_start_m) & (self.x_m <= x_end_m)
+        if keep.all():
+            return self
+        if keep.sum() < 2:
+            raise ValueError(f"fewer than 2 profile samples within {x_start_m:g} .. {x_end_m:g} m")
+        return TrackIrregularity(self.x_m[keep], {k: v[keep] for k, v in self.values.items()})
+
     def __add__(self, other: "TrackIrregularity") -> "TrackIrregularity":
         x = np.union1d(self.x_m, other.x_m)
         keys = set(self.values) | set(other.values)

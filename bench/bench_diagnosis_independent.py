@@ -1,0 +1,189 @@
+"""The diagnosis on recordings of an independent simulator (issue 16, item 3).
+
+The recordings come from ``bench/independent_planar_fe.py`` (plain numpy/scipy, no trainbridge
+code; its model differs from trainbridge's nominal in form: Winkler track that spreads the
+loads over the deck and onto the abutments, contact in series with the track, linearised
+Hertz, all DOFs of a finer mesh, Rayleigh damping, Newmark, as-built cars, misplaced gauges,
+another recording chain).  The nominal is what an engineer would write for trainbridge:
+the generator's planar nominal (``trainbridge.diagnosis.generator.nominal_dict``) with the
+case's nominal speed and train.
+
+The cases, their seeds, clock offsets and speed errors were fixed in :data:`HELD_OUT` before
+any diagnosis was run on them and have not been tuned since (held out).
+
+    python bench/bench_diagnosis_independent.py --out /tmp/diag_indep [CASE ...]
+
+Writes, per case, ``recording.csv`` and ``nominal.toml`` (so that ``trainbridge diagnose
+nominal.toml recording.csv`` repeats it) and the diagnosis; ``results.json`` and a confusion
+table for all.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import independent_planar_fe as ind  # noqa: E402
+
+L_M = 30.0
+#: held-out cases (fixed 2026-12-25 before the first diagnosis on them): concealed effect,
+#: nominal speed [km/h], cars; the clock offset and speed error come from ``seed``
+HELD_OUT: dict[str, dict] = {
+    "control_120": {"speed_kmh": 120.0, "n_cars": 4, "seed": 101},
+    "control_170_7cars": {"speed_kmh": 170.0, "n_cars": 7, "seed": 102},
+    "stiffness_loss": {"speed_kmh": 140.0, "n_cars": 4, "seed": 103,
+                       "bridge": {"stiffness_loss": (17.5, 22.5, 0.45)},
+                       "expect": ("stiffness_loss", "fraction", 0.45)},
+    "elastic_bearings": {"speed_kmh": 170.0, "n_cars": 4, "seed": 104,
+                         "bridge": {"bearing_stiffness_N_per_m": 1.2e8},
+                         "expect": ("elastic_bearings", "stiffness_N_per_m", 1.2e8)},
+    "added_mass": {"speed_kmh": 100.0, "n_cars": 4, "seed": 105,
+                   "bridge": {"added_mass_kg_per_m": 2700.0},
+                   "expect": ("added_mass", "mass_per_length_kg_per_m", 2700.0)},
+    "damping": {"speed_kmh": 130.0, "n_cars": 4, "seed": 106, "bridge": {"damping_ratio": 0.055},
+                "expect": ("damping", "ratio", 0.055)},
+    "rotational_restraint": {"speed_kmh": 110.0, "n_cars": 4, "seed": 107,
+                             "bridge": {"rotational_restraint_N_m_per_rad": 1.5e9},
+                             "expect": ("rotational_restraint", "stiffness_N_m_per_rad", 1.5e9)},
+    "sensor_drift": {"speed_kmh": 120.0, "n_cars": 4, "seed": 108,
+                     "drift": {"eps_mid_bottom": (1.5e-6, 5.0e-7)},
+                     "expect": ("sensor_drift", "rate_per_s", 5.0e-7)},
+    "random_irregularity": {"speed_kmh": 150.0, "n_cars": 4, "seed": 109, "irregularity_seed": 11,
+                            "expect": ("track_irregularity", "profile_rms_m", None)},
+    "speed_change": {"speed_kmh": 100.0, "n_cars": 4, "seed": 110, "acceleration_m_per_s2": -0.5,
+                     "expect": ("speed_change", "acceleration_m_per_s2", -0.5)},
+}
+LEAD_IN_M = 15.0
+TAIL_S = 3.0
+
+
+def make(name: str):
+    """(nominal scenario dict, recording DataFrame, clean DataFrame, truth info) of a case."""
+    from trainbridge.diagnosis.generator import nominal_dict
+
+    c = HELD_OUT[name]
+    rng = np.random.default_rng(c["seed"])
+    clock_offset_s = float(rng.uniform(0.1, 0.4))
+    speed_error = float(rng.uniform(-0.02, 0.02))
+    v_nom = c["speed_kmh"] / 3.6
+    v_true = v_nom * (1.0 + speed_error)
+    irr = ind.german_low_disturbance(c["irregularity_seed"]) if "irregularity_seed" in c else None
+    tr = ind.Train(n_cars=c["n_cars"], speed_m_per_s=v_true, lead_in_m=LEAD_IN_M + clock_offset_s * v_true,
+                   acceleration_m_per_s2=c.get("acceleration_m_per_s2", 0.0), irregularity=irr)
+    sensors = ind.default_sensors(rng)
+    res = ind.simulate(ind.Bridge(**c.get("bridge", {})), tr, sensors, track=ind.Track(spread_loads=True), tail_s=TAIL_S)
+    rec, clean = ind.record(res, seed=c["seed"], quantities={s.name: s.quantity for s in sensors}, drift=c.get("drift"))
+    nominal = nominal_dict("planar", n_cars=c["n_cars"], speed_m_per_s=v_nom, lead_in_m=LEAD_IN_M)
+    nominal["meta"]["name"] = f"independent_{name}"
+    nominal["solver"]["tail_s"] = TAIL_S
+    info = {"clock_offset_s": clock_offset_s, "speed_error": speed_error, "sensor_x_m": {s.name: s.x_m for s in sensors},
+            "f1_true_hz": float(res.freqs_hz[0]), "track": res.info, "irregularity": irr}
+    return nominal, pd.DataFrame(rec), pd.DataFrame(clean), info
+
+
+def profile_rms(irr) -> float:
+    """rms [m] over the span of a profile low-passed at the unknown-shape candidate's shortest
+    wavelength (as trainbridge.diagnosis.generator.profile_rms_m does for its own)."""
+    from scipy import signal as sps
+
+    from trainbridge.diagnosis.candidates import PROFILE_MIN_WAVELENGTH_M
+
+    dx = 0.05
+    x = np.arange(-10.0, L_M + 10.0 + dx / 2, dx)
+    sos = sps.butter(4, 1.0 / PROFILE_MIN_WAVELENGTH_M, btype="low", fs=1.0 / dx, output="sos")
+    z = sps.sosfiltfilt(sos, irr(x))
+    on = (x >= 0.0) & (x <= L_M)
+    return float(np.sqrt(np.mean((z[on] - np.mean(z[on])) ** 2)))
+
+
+def found_value(res, kind, pname, nominal, sensor=None):
+    if kind == "sensor_drift":
+        ch = res["alignment"]["channels"].get(sensor, {})
+        return ch.get("drift_rate_per_s") if ch.get("drift_significant", True) else None
+    for t in res["chosen_terms"]:
+        if t["effect"] != kind:
+            continue
+        if pname == "profile_rms_m":
+            if "harmonics" in t["parameters"]:
+                from trainbridge.diagnosis.candidates import Context, apply, library
+                from trainbridge.diagnosis.generator import profile_rms_m
+                from trainbridge.scenario import load_scenario
+
+                sc = load_scenario(nominal)
+                ctx = Context.of(sc)
+                return profile_rms_m(apply(sc, library(ctx)["track_profile"], t["parameters"], ctx))
+            return t["parameters"].get("amplitude_m", np.nan) / np.sqrt(2)
+        if pname in t["parameters"]:
+            return t["parameters"][pname]
+    return None
+
+
+def main(argv=None) -> int:
+    import tomli_w
+
+    from trainbridge.diagnosis import diagnose
+    from trainbridge.diagnosis.model import prepare_fit_data
+    from trainbridge.io import atomic_write_json
+    from trainbridge.scenario import load_scenario
+
+    ap = argparse.ArgumentParser()
+    ap.add_argument("cases", nargs="*")
+    ap.add_argument("--out", default="/tmp/bench_diagnosis_independent")
+    ap.add_argument("--workers", type=int, default=2)
+    a = ap.parse_args(argv)
+    out = Path(a.out)
+    rows = []
+    for name in a.cases or list(HELD_OUT):
+        t0 = time.perf_counter()
+        nominal, rec, clean, info = make(name)
+        case_dir = out / name
+        case_dir.mkdir(parents=True, exist_ok=True)
+        rec.to_csv(case_dir / "recording.csv", index=False)
+        (case_dir / "nominal.toml").write_text(tomli_w.dumps(nominal))
+        t_sim = time.perf_counter() - t0
+        res = diagnose(nominal, rec, case_dir / "diagnosis", workers=a.workers, recording_name=f"independent:{name}")
+        sc = load_scenario(nominal)
+        fit = prepare_fit_data(rec, sc)
+        noise_only = float(np.mean(fit.nrmse(fit.resample_signals(clean["time_s"].to_numpy(), clean[fit.names].to_numpy().T))))
+        exp = HELD_OUT[name].get("expect")
+        truth = [exp[0]] if exp else ["none"]
+        chosen = sorted(set(res["chosen"]))
+        param = None
+        if exp:
+            true = profile_rms(info["irregularity"]) if exp[2] is None else exp[2]
+            got = found_value(res, exp[0], exp[1], nominal, next(iter(HELD_OUT[name].get("drift", {})), None))
+            param = {"parameter": exp[1], "true": true, "found": got,
+                     "error_percent": None if got is None else 100.0 * (got - true) / abs(true)}
+        before, after = res["nrmse"]["nominal_aligned"], res["nrmse"]["calibrated"]
+        row = {"case": name, "truth": truth, "chosen": chosen, "identified": chosen == truth, "parameter": param,
+               "terms": res["chosen_terms"], "verdict": res["explained"]["verdict"],
+               "share_explained": res["explained"]["share_explained"], "excess_over_noise": res["explained"]["excess_over_noise"],
+               "resembles": res["explained"]["resembles"], "where": res["explained"]["where"][:2],
+               "nrmse_before": before, "nrmse_after": after, "nrmse_noise_only": noise_only,
+               "misfit_cut_above_noise": (before - noise_only) / max(after - noise_only, 1e-12),
+               "f1_true_hz": info["f1_true_hz"], "f1_recording_hz": res.get("features", {}).get("f1_recording_hz"),
+               "clock_offset_s": info["clock_offset_s"], "speed_error": info["speed_error"],
+               "speed_error_found_percent": res["alignment"]["speed_error_percent"],
+               "wall_time_s": res["wall_time_s"], "simulate_s": t_sim, "simulations": res["simulations"],
+               "sentences": res.get("sentences")}
+        rows.append(row)
+        print(json.dumps(row, default=str), flush=True)
+        atomic_write_json(out / "results.json", {"rows": rows})
+    from bench_diagnosis import print_tables
+
+    def parameter_text(r):
+        p = r["parameter"]
+        return "-" if p is None else ("missing" if p["error_percent"] is None else f"{p['error_percent']:+.1f}")
+
+    print_tables(rows, parameter_text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

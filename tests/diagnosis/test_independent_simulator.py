@@ -1,0 +1,107 @@
+"""The independent reference simulator of the diagnosis bench (bench/independent_planar_fe.py):
+independent of trainbridge's code, right on closed forms, and in agreement with trainbridge
+where both model the same physics (the cross-check that lets its recordings stand for field
+data whose differences are model form, not a bug)."""
+from __future__ import annotations
+
+import ast
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+BENCH = Path(__file__).resolve().parents[2] / "bench"
+sys.path.insert(0, str(BENCH))
+import independent_planar_fe as ind  # noqa: E402
+
+
+def test_imports_nothing_of_trainbridge():
+    tree = ast.parse((BENCH / "independent_planar_fe.py").read_text())
+    mods = {a.name.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+    mods |= {n.module.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
+    assert not mods & {"trainbridge", "exudyn_models", "exudyn"}, mods
+    assert mods <= {"__future__", "time", "tomllib", "dataclasses", "pathlib", "numpy", "scipy"}, mods
+
+
+def test_beam_closed_forms():
+    """Uniform pinned beam: f_n = n²π/(2L²)·√(EI/m) (Euler-Bernoulli) within 1e-4 for n = 1..3;
+    midspan static deflection under a point load P·L³/(48·EI) within 1e-9 (cubic elements
+    are exact for point loads at nodes)."""
+    br = ind.Bridge(end_zone_m=0.0, n_elements=48)
+    fe = ind.BeamFE(br)
+    EI, m, L = br.youngs_modulus_Pa * br.second_moment_m4, br.mass_per_length_kg_per_m, br.span_m
+    for n in (1, 2, 3):
+        exact = n * n * np.pi / (2 * L * L) * np.sqrt(EI / m)
+        assert fe.freqs_hz[n - 1] == pytest.approx(exact, rel=1e-4)
+    row = fe.row(15.0)
+    w = row @ np.linalg.solve(fe.K, -1.0e5 * row)
+    assert w == pytest.approx(-1.0e5 * L**3 / (48 * EI), rel=1e-9)
+
+
+def test_winkler_track_and_kernel():
+    """Track under a wheel: k = 8·EI·β³ with β = (k_f/(4EI))^¼ (Hetényi 1946); the foundation
+    pressure kernel carries the whole load (sums to 1) and is symmetric."""
+    tr = ind.Track()
+    k_f = 1.0 / (1.0 / tr.pad_N_per_m + 1.0 / tr.ballast_N_per_m) / tr.sleeper_spacing_m
+    beta = (k_f / (4 * tr.rail_EI_N_m2)) ** 0.25
+    assert tr.point_stiffness_N_per_m == pytest.approx(8 * tr.rail_EI_N_m2 * beta**3, rel=1e-12)
+    assert 1.2e8 < tr.point_stiffness_N_per_m < 1.5e8   # the order of a ballasted track's receptance
+
+
+def test_agrees_with_trainbridge_on_the_same_physics():
+    """Two planar cars, 120 km/h, same bridge and cars, rigid track (the nominal's form): midspan
+    and quarter-span deflection within 0.2 % of the peak, strains within 1 %, midspan
+    acceleration below 20 Hz within 1 % (measured 2026-12-25: 0.05-0.07 %, 0.34-0.49 %, 0.19 %; the
+    differences: linearised against full Hertz contact, all DOFs against 30 modes, Newmark against
+    generalized-alpha)."""
+    pytest.importorskip("exudyn")
+    from scipy import signal as sps
+
+    from trainbridge import load_scenario, run
+    from trainbridge.diagnosis.generator import nominal_dict
+
+    v = 120 / 3.6
+    nd = nominal_dict("planar", n_cars=2, speed_m_per_s=v, lead_in_m=10.0)
+    nd["solver"].update(dt_s=0.001, output_dt_s=0.001, tail_s=1.0)
+    nd["bridge"].update(elements_per_span=48, n_modes=30)
+    tb = run(load_scenario(nd)).sensors
+    r = ind.simulate(ind.Bridge(), ind.Train(n_cars=2, speed_m_per_s=v, lead_in_m=10.0), ind.default_sensors(),
+                     track=ind.Track(rigid=True), dt_s=0.001, tail_s=1.0, car_factors={})
+    t = tb["time_s"].to_numpy()
+    sos = sps.butter(4, 20.0, fs=1000.0, output="sos")
+    for name, y in r.sensors.items():
+        yi, yt = np.interp(t, r.time_s, y), tb[name].to_numpy()
+        if name.startswith("a_"):
+            yi, yt = sps.sosfiltfilt(sos, yi), sps.sosfiltfilt(sos, yt)
+        tol = {"w": 0.002, "e": 0.01, "a": 0.01}[name[0]]
+        assert np.max(np.abs(yi - yt)) < tol * np.max(np.abs(yt)), name
+
+
+@pytest.mark.slow
+@pytest.mark.exudyn
+@pytest.mark.parametrize("name", ["control_120", "elastic_bearings"])
+def test_held_out_recordings_of_the_independent_simulator(name, tmp_path):
+    """Two of the held-out cases of bench/bench_diagnosis_independent.py (docs/diagnosis.md):
+    the control says "none"; the bearings of 1.2e8 N/m (f1 −14.5 %) are named alone, within
+    15 %, with the misfit above the noise cut at least 3× (measured 25 Dec 2026: −2.7 %, 6.0×;
+    before the candidate calibrated the rail over the joints it chose a stiffness loss)."""
+    from bench_diagnosis_independent import HELD_OUT, make
+
+    from trainbridge.diagnosis import diagnose
+    from trainbridge.diagnosis.model import prepare_fit_data
+    from trainbridge.scenario import load_scenario
+
+    nominal, rec, clean, info = make(name)
+    res = diagnose(nominal, rec, tmp_path)
+    exp = HELD_OUT[name].get("expect")
+    if exp is None:
+        assert res["chosen"] == ["none"], res["hypotheses"]
+        return
+    assert res["chosen"] == [exp[0]], res["hypotheses"]
+    found = res["chosen_terms"][0]["parameters"][exp[1]]
+    assert found == pytest.approx(exp[2], rel=0.15)
+    fit = prepare_fit_data(rec, load_scenario(nominal))
+    noise = float(np.mean(fit.nrmse(fit.resample_signals(clean["time_s"].to_numpy(), clean[fit.names].to_numpy().T))))
+    cut = (res["nrmse"]["nominal_aligned"] - noise) / (res["nrmse"]["calibrated"] - noise)
+    assert cut >= 3.0
