@@ -39,6 +39,15 @@ PROFILE_UNIT_M = 1.0e-3
 #: a profile term whose response is below this fraction of the best-seen term's is not
 #: fitted (in the generated case the 40 m and 20 m waves: 0.7 % and 5.4 %) [-]
 PROFILE_MIN_OBSERVABILITY = 0.1
+#: the regularisation path the fitted profile is run along: GCV's α and this many larger
+#: ones, log-spaced up to PROFILE_PATH_MAX_ALPHA × σ₁² (σ₁ the largest singular value of the
+#: sensitivity D) [-].  The sensitivities are linear; the passage is not at the amplitudes an
+#: under-regularised fit asks for: on the independent simulator's random profile GCV's α (24.8
+#: effective parameters, 2.75 mm rms) predicted RSS 0.41 and ran 2.08 (baseline 1.57), while
+#: α = 1e-2 σ₁² (12.3 parameters, 0.51 mm) predicted 0.62 and ran 0.78 — so the profile is
+#: chosen by its run, not by its prediction
+PROFILE_PATH_POINTS = 5
+PROFILE_PATH_MAX_ALPHA = 0.1
 
 
 #: speed factors probed (without simulation) at every scan point of a calibration [-]
@@ -283,8 +292,8 @@ def simulation_budget(cand: Candidate | str | None, max_sims: int) -> int:
         return max(1, max_sims)
     if cand.method == "harmonic":   # base, sine and cosine per wavelength, the search, the start, the fit
         return 1 + 2 * len(cand.scan) + 2 * HARMONIC_SEARCH_ITER + 1 + HARMONIC_EXTRA_SIMS
-    if cand.method == "profile":    # base, sine and cosine per harmonic (n_params), the profile, the speed refit
-        return 2 + cand.n_params + PROFILE_SPEED_SIMS
+    if cand.method == "profile":    # base, sine and cosine per harmonic (n_params), the path's profiles, the speed refit
+        return 1 + cand.n_params + PROFILE_PATH_POINTS + 1 + PROFILE_SPEED_SIMS
     if cand.method == "flat":       # base, unit flat and start before the budget
         return max(3, min(max_sims, FLAT_MAX_SIMS))
     return max(max_sims, len(cand.scan) + 2)   # least squares: scan and two speed-probe runs first
@@ -501,20 +510,37 @@ def _profile(p, terms, cand, best, count, t0, run_terms):
     # axle pattern cancels it) is left out: least squares would give it any amplitude
     norms = np.linalg.norm(D, axis=0).reshape(-1, 2).max(axis=1)
     seen = norms >= PROFILE_MIN_OBSERVABILITY * norms.max()
-    c = np.zeros(D.shape[1])
-    c_seen, alpha, dof = ridge_gcv(D[:, np.repeat(seen, 2)], base.r.ravel(), n_eff=effective_sample_size(base.r))
-    c[np.repeat(seen, 2)] = c_seen
-    cs, cc = c[0::2], c[1::2]
-    amp = np.minimum(PROFILE_UNIT_M * np.hypot(cs, cc), IRREGULARITY_MAX_AMPLITUDE_M)
-    phase = np.arctan2(cc, cs)
-    values = {"harmonics": [[float(lam), float(a), float(ph)] for lam, a, ph, k in zip(lams, amp, phase, seen) if k],
-              "unobserved_wavelengths_m": [float(lam) for lam, k in zip(lams, seen) if not k],
-              "gcv_alpha": alpha, "effective_parameters": dof}
+    Ds, r = D[:, np.repeat(seen, 2)], base.r.ravel()
+    _, alpha_gcv, _ = ridge_gcv(Ds, r, n_eff=effective_sample_size(base.r))
+    sv1 = float(np.linalg.norm(Ds, 2)) ** 2
+    alphas = np.geomspace(alpha_gcv, max(alpha_gcv, PROFILE_PATH_MAX_ALPHA * sv1), PROFILE_PATH_POINTS + 1)
     best["rss"] = np.inf  # the unit-term probes are not hypotheses
-    best["start"] = _with_speed(p, terms, (cand, values))
-    run_terms(best["start"])
+    runs = []
+    for alpha in alphas:   # run the path: the fit is linear, the passage is not (module constants)
+        c_seen, dof = ridge_solution(Ds, r, alpha)
+        c = np.zeros(D.shape[1])
+        c[np.repeat(seen, 2)] = c_seen
+        cs, cc = c[0::2], c[1::2]
+        amp = np.minimum(PROFILE_UNIT_M * np.hypot(cs, cc), IRREGULARITY_MAX_AMPLITUDE_M)
+        phase = np.arctan2(cc, cs)
+        values = {"harmonics": [[float(lam), float(a), float(ph)] for lam, a, ph, k in zip(lams, amp, phase, seen) if k],
+                  "unobserved_wavelengths_m": [float(lam) for lam, k in zip(lams, seen) if not k],
+                  "gcv_alpha": float(alpha_gcv), "alpha": float(alpha), "effective_parameters": dof}
+        start = _with_speed(p, terms, (cand, values))
+        runs.append((run_terms(start).rss, start, dof))
+        if alpha_gcv >= PROFILE_PATH_MAX_ALPHA * sv1:
+            break
+    _, best["start"], dof = min(runs, key=lambda e: e[0])
     fitted = _refit(p, best, count, t0, count[0] + PROFILE_SPEED_SIMS, run_terms)
     fitted.message = (f"{int(seen.sum())} of {len(lams)} harmonics ({lams[-1]:.1f}-{lams[0]:.1f} m; the others not seen "
-                      f"by the sensors) by regularised least squares (GCV, {dof:.1f} effective parameters), then the speed: "
-                      f"{fitted.message}")
+                      f"by the sensors) by regularised least squares ({dof:.1f} effective parameters, the best run of "
+                      f"{len(runs)} on the path from GCV's α), then the speed: {fitted.message}")
     return fitted
+
+
+def ridge_solution(D: np.ndarray, r: np.ndarray, alpha: float) -> tuple[np.ndarray, float]:
+    """Tikhonov solution c = argmin ‖r − D·c‖² + α‖c‖² and its effective number of
+    parameters tr(H) [-] (Golub, Heath & Wahba 1979)."""
+    U, sv, Vt = np.linalg.svd(D, full_matrices=False)
+    f = sv**2 / (sv**2 + alpha)
+    return Vt.T @ (f / np.where(sv > 0, sv, 1.0) * (U.T @ r)), float(np.sum(f))
