@@ -59,3 +59,21 @@ def test_profile_apply_is_a_sum_of_harmonic_entries_with_the_stated_rms():
     entries = out.effects("track_irregularity")
     assert [e["wavelength_m"] for e in entries] == [8.0, 5.0]
     assert profile_rms_m(out, wavelength_min_m=1.0) == pytest.approx(2e-3 / np.sqrt(2), rel=0.03)
+
+
+def test_ridge_solution_spans_the_path_from_least_squares_to_zero():
+    """The Tikhonov solution along the path the profile is run on: at α → 0 the least-squares
+    solution (tr H = number of columns), at GCV's own α what ridge_gcv returns, at a large α
+    nearly zero (tr H → 0)."""
+    from trainbridge.diagnosis.calibrate import ridge_solution
+
+    rng = np.random.default_rng(3)
+    D = rng.normal(size=(400, 6))
+    r = D @ np.array([1.0, -2.0, 0.5, 0.0, 3.0, -1.0]) + rng.normal(scale=0.1, size=400)
+    c0, dof0 = ridge_solution(D, r, 1e-12)
+    assert np.allclose(c0, np.linalg.lstsq(D, r, rcond=None)[0], atol=1e-9) and dof0 == pytest.approx(6.0, abs=1e-9)
+    c_g, a_g, dof_g = ridge_gcv(D, r)
+    c1, dof1 = ridge_solution(D, r, a_g)
+    assert np.allclose(c1, c_g, atol=1e-12) and dof1 == pytest.approx(dof_g, rel=1e-12)
+    c_big, dof_big = ridge_solution(D, r, 1e6 * np.linalg.norm(D, 2) ** 2)
+    assert np.max(np.abs(c_big)) < 1e-4 and dof_big < 1e-4

@@ -43,9 +43,9 @@ PROFILE_MIN_OBSERVABILITY = 0.1
 #: ones, log-spaced up to PROFILE_PATH_MAX_ALPHA × σ₁² (σ₁ the largest singular value of the
 #: sensitivity D) [-].  The sensitivities are linear; the passage is not at the amplitudes an
 #: under-regularised fit asks for: on the independent simulator's random profile GCV's α (24.8
-#: effective parameters, 2.75 mm rms) predicted RSS 0.41 and ran 2.08 (baseline 1.57), while
-#: α = 1e-2 σ₁² (12.3 parameters, 0.51 mm) predicted 0.62 and ran 0.78 — so the profile is
-#: chosen by its run, not by its prediction
+#: effective parameters) predicted RSS 0.40 and ran 2.66 (baseline 1.57), while α = 1e-2 σ₁²
+#: (12.3 parameters, 0.51 mm rms) predicted 0.62 and ran 0.78 — so the profile is chosen by
+#: its run, not by its prediction
 PROFILE_PATH_POINTS = 5
 PROFILE_PATH_MAX_ALPHA = 0.1
 
