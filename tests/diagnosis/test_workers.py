@@ -42,7 +42,7 @@ def test_dask_calibration_failure_names_the_candidate_and_the_cluster():
 
 def test_diagnose_scheduler_not_reachable_is_one_clear_error():
     pytest.importorskip("distributed")
-    from trainbridge.diagnosis.diagnose import dask_client
+    from trainbridge.cluster import dask_client
     from trainbridge.errors import InputError
 
     with pytest.raises(InputError, match="no Dask scheduler reachable"):

@@ -177,6 +177,7 @@ def library(ctx: Context) -> dict[str, Candidate]:
     zl = ZONE_FRACTION * L
     kb = np.log10(48 * EI / L**3)
     kr = np.log10(EI / L)
+    joint = bearing_joint_params(ctx)
     lib = {
         "stiffness_loss": Candidate(
             "stiffness_loss", "stiffness_loss",
@@ -186,10 +187,10 @@ def library(ctx: Context) -> dict[str, Candidate]:
             signature="statics change locally: strains near the zone rise more than elsewhere; small drop of f1"),
         "elastic_bearings": Candidate(
             "elastic_bearings", "elastic_bearings",
-            (Param("stiffness_N_per_m", kb - 1.0, kb + 3.0, kb + 1.0, log=True),) + bearing_joint_params(ctx),
+            (Param("stiffness_N_per_m", kb - 1.0, kb + 3.0, kb + 1.0, log=True),) + joint,
             tuple(kb + np.arange(-0.75, 3.0, 0.5)),
             signature="deflections rise everywhere, strains less; f1 drops"
-                      + ("; the rail over the bearing lines calibrated with it (rail_transition_m)" if bearing_joint_params(ctx) else "")),
+                      + ("; the rail over the bearing lines calibrated with it (rail_transition_m)" if joint else "")),
         "rotational_restraint": Candidate(
             "rotational_restraint", "rotational_restraint", (Param("stiffness_N_m_per_rad", kr - 2.0, kr + 2.0, kr, log=True),),
             tuple(kr + np.arange(-1.75, 2.0, 0.5)),

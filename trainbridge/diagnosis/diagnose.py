@@ -40,6 +40,7 @@ from concurrent.futures.process import BrokenProcessPool
 
 import numpy as np
 
+from ..cluster import dask_client
 from ..errors import InputError
 from ..log import Progress, demoted, drain, duration_text, event, forward_to, pump
 from ..scenario import Scenario, load_scenario
@@ -190,19 +191,6 @@ def _run_dask(tasks, client, track):
     finally:
         client.cancel([f for f in futures if not f.done()])
     return out
-
-
-def dask_client(scheduler: str, timeout_s: float = 30.0):
-    """A ``distributed.Client`` connected to ``scheduler`` (``tcp://host:8786``) within
-    ``timeout_s`` [s], or one clear error (dask missing, scheduler not reachable)."""
-    try:
-        from distributed import Client
-    except ImportError as err:   # pragma: no cover - an optional dependency
-        raise InputError("--scheduler", "dask", f"needs dask[distributed] ({err})") from None
-    try:
-        return Client(scheduler, timeout=f"{timeout_s}s")
-    except (OSError, TimeoutError) as err:
-        raise InputError("--scheduler", scheduler, f"no Dask scheduler reachable there ({type(err).__name__}: {err})") from None
 
 
 def _run_pool(tasks, workers, progress, track, ctx, q, pool):

@@ -195,12 +195,10 @@ class DaskPool:
     installed and the sweep's output folder mounted at the same path."""
 
     def __init__(self, client=None, scheduler: str | None = None):
-        try:
-            from distributed import Client
-        except ImportError as err:   # pragma: no cover - a runtime dependency
-            raise InputError("--scheduler", "dask", f"needs dask[distributed] ({err})") from None
+        from ..cluster import dask_client
+
         self._own = client is None
-        self.client = client if client is not None else Client(scheduler, timeout="30s")
+        self.client = client if client is not None else dask_client(scheduler)
         self._futures: list = []
         self.description = f"Dask cluster at {self.client.scheduler.address}"
 
