@@ -58,15 +58,9 @@ def case_metrics(case, res) -> dict:
                 if t["effect"] == kind:
                     got = 0.5 * t["parameters"]["force_N"] * IMPACT_DURATION_S
         elif pname == "profile_rms_m":   # a random profile: the rms over the span of the fitted one
-            from trainbridge.diagnosis.candidates import Context, apply, library
-            from trainbridge.diagnosis.generator import profile_rms_m
-
             for t in res["chosen_terms"]:
-                if t["effect"] == kind and "harmonics" in t["parameters"]:
-                    ctx = Context.of(case.nominal)
-                    got = profile_rms_m(apply(case.nominal, library(ctx)["track_profile"], t["parameters"], ctx))
-                elif t["effect"] == kind:
-                    got = t["parameters"]["amplitude_m"] / np.sqrt(2)
+                if t["effect"] == kind:
+                    got = fitted_profile_rms_m(case.nominal, t)
         elif kind == "sensor_drift":
             sensor = dict(case.concealed)[kind]["sensor"]
             got = res["alignment"]["channels"][sensor]["drift_rate_per_s"]
@@ -86,6 +80,21 @@ def case_metrics(case, res) -> dict:
             "speed_error_found_percent": res["alignment"]["speed_error_percent"],
             "time_offset_found_s": res["alignment"]["time_offset_s"],
             "load_factor_aligned": res["alignment"].get("load_factor"), "load_factor_final": res.get("load_factor_final")}
+
+
+def fitted_profile_rms_m(nominal, term: dict) -> float:
+    """rms [m] over the span of a chosen track-irregularity term (the way
+    ``generator.profile_rms_m`` measures the truth's): the unknown-shape profile run through
+    the nominal, a single harmonic as amplitude/√2."""
+    if "harmonics" not in term["parameters"]:
+        return term["parameters"]["amplitude_m"] / np.sqrt(2)
+    from trainbridge.diagnosis.candidates import Context, apply, library
+    from trainbridge.diagnosis.generator import profile_rms_m
+    from trainbridge.scenario import load_scenario
+
+    sc = load_scenario(nominal)
+    ctx = Context.of(sc)
+    return profile_rms_m(apply(sc, library(ctx)["track_profile"], term["parameters"], ctx))
 
 
 def main(argv=None) -> int:

@@ -87,21 +87,6 @@ def make(name: str):
     return nominal, pd.DataFrame(rec), pd.DataFrame(clean), info
 
 
-def profile_rms(irr) -> float:
-    """rms [m] over the span of a profile low-passed at the unknown-shape candidate's shortest
-    wavelength (as trainbridge.diagnosis.generator.profile_rms_m does for its own)."""
-    from scipy import signal as sps
-
-    from trainbridge.diagnosis.candidates import PROFILE_MIN_WAVELENGTH_M
-
-    dx = 0.05
-    x = np.arange(-10.0, L_M + 10.0 + dx / 2, dx)
-    sos = sps.butter(4, 1.0 / PROFILE_MIN_WAVELENGTH_M, btype="low", fs=1.0 / dx, output="sos")
-    z = sps.sosfiltfilt(sos, irr(x))
-    on = (x >= 0.0) & (x <= L_M)
-    return float(np.sqrt(np.mean((z[on] - np.mean(z[on])) ** 2)))
-
-
 def found_value(res, kind, pname, nominal, sensor=None):
     if kind == "sensor_drift":
         ch = res["alignment"]["channels"].get(sensor, {})
@@ -110,15 +95,9 @@ def found_value(res, kind, pname, nominal, sensor=None):
         if t["effect"] != kind:
             continue
         if pname == "profile_rms_m":
-            if "harmonics" in t["parameters"]:
-                from trainbridge.diagnosis.candidates import Context, apply, library
-                from trainbridge.diagnosis.generator import profile_rms_m
-                from trainbridge.scenario import load_scenario
+            from bench_diagnosis import fitted_profile_rms_m
 
-                sc = load_scenario(nominal)
-                ctx = Context.of(sc)
-                return profile_rms_m(apply(sc, library(ctx)["track_profile"], t["parameters"], ctx))
-            return t["parameters"].get("amplitude_m", np.nan) / np.sqrt(2)
+            return fitted_profile_rms_m(nominal, t)
         if pname in t["parameters"]:
             return t["parameters"][pname]
     return None
@@ -128,6 +107,7 @@ def main(argv=None) -> int:
     import tomli_w
 
     from trainbridge.diagnosis import diagnose
+    from trainbridge.diagnosis.generator import span_rms_m
     from trainbridge.diagnosis.model import prepare_fit_data
     from trainbridge.io import atomic_write_json
     from trainbridge.scenario import load_scenario
@@ -156,7 +136,7 @@ def main(argv=None) -> int:
         chosen = sorted(set(res["chosen"]))
         param = None
         if exp:
-            true = profile_rms(info["irregularity"]) if exp[2] is None else exp[2]
+            true = span_rms_m(info["irregularity"], L_M) if exp[2] is None else exp[2]
             got = found_value(res, exp[0], exp[1], nominal, next(iter(HELD_OUT[name].get("drift", {})), None))
             param = {"parameter": exp[1], "true": true, "found": got,
                      "error_percent": None if got is None else 100.0 * (got - true) / abs(true)}

@@ -250,6 +250,16 @@ def german_low_disturbance(seed: int, x_min_m: float = -60.0, x_max_m: float = 3
     return lambda x: np.interp(x, xs, z)
 
 
+def winkler_kernel(beta_per_m: float, n: int = 61):
+    """Stations ξ [m] over ±3π/β and weights (summing to 1) of the foundation pressure of a
+    rail on an elastic foundation under a unit point load, p(ξ) = (β/2)·e^(−β|ξ|)(cos βξ +
+    sin β|ξ|) (Hetényi 1946, ch. 2): how the track spreads a wheel load over what carries it."""
+    xi = np.linspace(-3 * np.pi / beta_per_m, 3 * np.pi / beta_per_m, n)
+    wk = beta_per_m / 2 * np.exp(-beta_per_m * np.abs(xi)) * (np.cos(beta_per_m * xi) + np.sin(beta_per_m * np.abs(xi)))
+    wk = wk * (xi[1] - xi[0])
+    return xi, wk / wk.sum()
+
+
 @dataclass
 class Result:
     time_s: np.ndarray
@@ -285,9 +295,7 @@ def simulate(br: Bridge, tr: Train, sensors: list[Sensor], track: Track | None =
     k_s = k_c if track.rigid else 1.0 / (1.0 / k_c + 1.0 / k_t)   # contact in series with the track
     c_s = 0.0 if track.rigid else c_t * (k_s / k_t) ** 2           # the track damper seen through the series spring
     beta = track.beta_per_m
-    xi = np.linspace(-3 * np.pi / beta, 3 * np.pi / beta, 61)
-    wk = beta / 2 * np.exp(-beta * np.abs(xi)) * (np.cos(beta * xi) + np.sin(beta * np.abs(xi))) * (xi[1] - xi[0])
-    wk /= wk.sum()
+    xi, wk = winkler_kernel(beta)
 
     def deck_rows(x, order=0):
         if not track.spread_loads:
@@ -327,6 +335,7 @@ def simulate(br: Bridge, tr: Train, sensors: list[Sensor], track: Track | None =
     out = {s.name: np.zeros(nt) for s in sensors}
     P = np.zeros((nt, len(axle_off)))
     r_prev = r0
+    A0 = K + b1 * M + b2 * C     # the constant part of the Newmark iteration matrix
     active = np.ones(len(axle_off), bool)
     for it in range(nt):
         t = it * dt_s
@@ -336,7 +345,6 @@ def simulate(br: Bridge, tr: Train, sensors: list[Sensor], track: Track | None =
             # Newmark: a_{n+1} = b1·u_{n+1} − au, v_{n+1} = b2·u_{n+1} − vu
             au = b1 * u + b1 * dt_s * v + (1.0 / (2 * 0.25) - 1.0) * a
             vu = b2 * u + (0.5 / 0.25 - 1.0) * v + dt_s * (0.5 / (2 * 0.25) - 1.0) * a
-            A0 = K + b1 * M + b2 * C
             rhs0 = F + M @ au + C @ vu
             for _ in range(8):
                 La, Ld = rows[active], drows[active]

@@ -138,19 +138,26 @@ def profile_rms_m(scenario: Scenario, wavelength_min_m: float | None = None) -> 
     zero-phase low-pass in space — the part of a random profile that candidate can find."""
     from ..track import build_irregularity
     from ..train import build_train
-    from .candidates import PROFILE_MIN_WAVELENGTH_M
 
     irr = build_irregularity(scenario, build_train(scenario))
     if irr is None:
         return 0.0
-    L = scenario.total_length_m
+    return span_rms_m(lambda x: irr.value("vertical_m", x), scenario.total_length_m, wavelength_min_m)
+
+
+def span_rms_m(profile, length_m: float, wavelength_min_m: float | None = None) -> float:
+    """rms [m] over 0 ≤ x ≤ ``length_m`` of ``profile`` (a callable x [m] -> height [m]), its
+    wavelengths below ``wavelength_min_m`` [m] (default the unknown-shape candidate's
+    shortest) taken out by a zero-phase 4th-order Butterworth low-pass in space (sampled at
+    0.05 m from 10 m before to 10 m after)."""
+    from .candidates import PROFILE_MIN_WAVELENGTH_M
+
     dx = 0.05
-    x = np.arange(-10.0, L + 10.0 + dx / 2, dx)
-    z = irr.value("vertical_m", x)
+    x = np.arange(-10.0, length_m + 10.0 + dx / 2, dx)
     lam = wavelength_min_m or PROFILE_MIN_WAVELENGTH_M
     sos = sps.butter(4, 1.0 / lam, btype="low", fs=1.0 / dx, output="sos")
-    z = sps.sosfiltfilt(sos, z)
-    on = (x >= 0.0) & (x <= L)
+    z = sps.sosfiltfilt(sos, profile(x))
+    on = (x >= 0.0) & (x <= length_m)
     return float(np.sqrt(np.mean((z[on] - np.mean(z[on])) ** 2)))
 
 
