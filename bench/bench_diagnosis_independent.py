@@ -11,7 +11,7 @@ case's nominal speed and train.
 The cases, their seeds, clock offsets and speed errors were fixed in :data:`HELD_OUT` before
 any diagnosis was run on them and have not been tuned since (held out).
 
-    python bench/bench_diagnosis_independent.py --out /tmp/diag_indep [CASE ...]
+    python bench/bench_diagnosis_independent.py --out /tmp/diag_indep [--set first|second] [CASE ...]
 
 Writes, per case, ``recording.csv`` and ``nominal.toml`` (so that ``trainbridge diagnose
 nominal.toml recording.csv`` repeats it) and the diagnosis; ``results.json`` and a confusion
@@ -59,15 +59,48 @@ HELD_OUT: dict[str, dict] = {
     "speed_change": {"speed_kmh": 100.0, "n_cars": 4, "seed": 110, "acceleration_m_per_s2": -0.5,
                      "expect": ("speed_change", "acceleration_m_per_s2", -0.5)},
 }
+#: the second held-out set, fixed 2026-12-25 (session of stop 22) before any diagnosis ran on
+#: it and before this session changed the diagnosis: other seeds, speeds, trains, magnitudes
+#: and places than :data:`HELD_OUT` (whose cases the fixes of stop 21 were made on)
+HELD_OUT_2: dict[str, dict] = {
+    "control_90_5cars": {"speed_kmh": 90.0, "n_cars": 5, "seed": 201},
+    "control_200": {"speed_kmh": 200.0, "n_cars": 4, "seed": 202},
+    "stiffness_loss_quarter": {"speed_kmh": 160.0, "n_cars": 5, "seed": 203,
+                               "bridge": {"stiffness_loss": (5.0, 9.0, 0.35)},
+                               "expect": ("stiffness_loss", "fraction", 0.35)},
+    "elastic_bearings_soft": {"speed_kmh": 120.0, "n_cars": 4, "seed": 204,
+                              "bridge": {"bearing_stiffness_N_per_m": 8.0e7},
+                              "expect": ("elastic_bearings", "stiffness_N_per_m", 8.0e7)},
+    "added_mass_6cars": {"speed_kmh": 150.0, "n_cars": 6, "seed": 205,
+                         "bridge": {"added_mass_kg_per_m": 1800.0},
+                         "expect": ("added_mass", "mass_per_length_kg_per_m", 1800.0)},
+    "damping_4pc": {"speed_kmh": 180.0, "n_cars": 4, "seed": 206, "bridge": {"damping_ratio": 0.04},
+                    "expect": ("damping", "ratio", 0.04)},
+    "rotational_restraint_8e8": {"speed_kmh": 140.0, "n_cars": 4, "seed": 207,
+                                 "bridge": {"rotational_restraint_N_m_per_rad": 8.0e8},
+                                 "expect": ("rotational_restraint", "stiffness_N_m_per_rad", 8.0e8)},
+    "sensor_drift_w_q3": {"speed_kmh": 110.0, "n_cars": 4, "seed": 208,
+                          "drift": {"w_q3_m": (2.0e-5, 1.5e-5)},
+                          "expect": ("sensor_drift", "rate_per_s", 1.5e-5)},
+    "random_irregularity_120": {"speed_kmh": 120.0, "n_cars": 4, "seed": 209, "irregularity_seed": 12,
+                                "expect": ("track_irregularity", "profile_rms_m", None)},
+    "speed_change_accelerating": {"speed_kmh": 90.0, "n_cars": 4, "seed": 210, "acceleration_m_per_s2": 0.4,
+                                  "expect": ("speed_change", "acceleration_m_per_s2", 0.4)},
+}
+SETS = {"first": HELD_OUT, "second": HELD_OUT_2}
 LEAD_IN_M = 15.0
 TAIL_S = 3.0
+
+
+#: every held-out case by name (the two sets' names differ)
+CASES: dict[str, dict] = {**HELD_OUT, **HELD_OUT_2}
 
 
 def make(name: str):
     """(nominal scenario dict, recording DataFrame, clean DataFrame, truth info) of a case."""
     from trainbridge.diagnosis.generator import nominal_dict
 
-    c = HELD_OUT[name]
+    c = CASES[name]
     rng = np.random.default_rng(c["seed"])
     clock_offset_s = float(rng.uniform(0.1, 0.4))
     speed_error = float(rng.uniform(-0.02, 0.02))
@@ -116,10 +149,11 @@ def main(argv=None) -> int:
     ap.add_argument("cases", nargs="*")
     ap.add_argument("--out", default="/tmp/bench_diagnosis_independent")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--set", choices=sorted(SETS), default="first", help="the held-out set when no CASE is given")
     a = ap.parse_args(argv)
     out = Path(a.out)
     rows = []
-    for name in a.cases or list(HELD_OUT):
+    for name in a.cases or list(SETS[a.set]):
         t0 = time.perf_counter()
         nominal, rec, clean, info = make(name)
         case_dir = out / name
@@ -131,13 +165,13 @@ def main(argv=None) -> int:
         sc = load_scenario(nominal)
         fit = prepare_fit_data(rec, sc)
         noise_only = float(np.mean(fit.nrmse(fit.resample_signals(clean["time_s"].to_numpy(), clean[fit.names].to_numpy().T))))
-        exp = HELD_OUT[name].get("expect")
+        exp = CASES[name].get("expect")
         truth = [exp[0]] if exp else ["none"]
         chosen = sorted(set(res["chosen"]))
         param = None
         if exp:
             true = span_rms_m(info["irregularity"], L_M) if exp[2] is None else exp[2]
-            got = found_value(res, exp[0], exp[1], nominal, next(iter(HELD_OUT[name].get("drift", {})), None))
+            got = found_value(res, exp[0], exp[1], nominal, next(iter(CASES[name].get("drift", {})), None))
             param = {"parameter": exp[1], "true": true, "found": got,
                      "error_percent": None if got is None else 100.0 * (got - true) / abs(true)}
         before, after = res["nrmse"]["nominal_aligned"], res["nrmse"]["calibrated"]
