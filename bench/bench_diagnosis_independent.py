@@ -9,7 +9,11 @@ the generator's planar nominal (``trainbridge.diagnosis.generator.nominal_dict``
 case's nominal speed and train.
 
 The cases, their seeds, clock offsets and speed errors were fixed in :data:`HELD_OUT` before
-any diagnosis was run on them and have not been tuned since (held out).
+any diagnosis was run on them and have not been tuned since (held out); :data:`HELD_OUT_2`
+is a second set, fixed the same way a session later.  The truth's Winkler track spreads the
+wheel loads in every case: ``ballast_load_spreading``, where named, is scored apart from the
+concealed effect, against the uniform spread of the same −3 dB wavenumber
+(:func:`track_spread_equivalent_m`, 2.24 m).
 
     python bench/bench_diagnosis_independent.py --out /tmp/diag_indep [--set first|second] [CASE ...]
 
@@ -120,6 +124,38 @@ def make(name: str):
     return nominal, pd.DataFrame(rec), pd.DataFrame(clean), info
 
 
+#: the truth's own track physics, present in every case: its Winkler rail spreads each wheel
+#: load over the deck (``Track(spread_loads=True)``), which the library's
+#: ``ballast_load_spreading`` represents; scored apart from the concealed effect
+TRACK_EFFECT = "ballast_load_spreading"
+
+
+def track_spread_equivalent_m(track=None) -> float:
+    """The length [m] of a uniform load spread whose transfer function |sin(ka/2)/(ka/2)|
+    falls to 1/√2 at the same wavenumber k as the truth's Winkler spread 1/(1 + k⁴/(4β⁴))
+    (the foundation pressure of a beam on elastic foundation under a point load; Hetényi
+    1946, ch. 2): k = (4(√2 − 1))^¼ β, a = 2·1.3916/k (1.3916: sinc(x) = 1/√2)."""
+    from scipy.optimize import brentq
+
+    beta = (track or ind.Track(spread_loads=True)).beta_per_m
+    k = (4.0 * (np.sqrt(2.0) - 1.0)) ** 0.25 * beta
+    x = brentq(lambda u: np.sin(u) / u - 1.0 / np.sqrt(2.0), 0.5, 2.0)
+    return 2.0 * x / k
+
+
+def track_columns(res, truth: list) -> dict:
+    """The truth's track (:data:`TRACK_EFFECT`) aside: whether it was named, its length
+    against :func:`track_spread_equivalent_m`, and whether what else was chosen is the
+    concealed effect (``identified_track_aside``)."""
+    chosen = sorted(set(res["chosen"]))
+    rest = [c for c in chosen if c != TRACK_EFFECT] or ["none"]
+    length = next((t["parameters"]["length_m"] for t in res["chosen_terms"] if t["effect"] == TRACK_EFFECT), None)
+    eq = track_spread_equivalent_m()
+    return {"track_named": TRACK_EFFECT in chosen, "track_length_m": length, "track_equivalent_m": eq,
+            "track_length_error_percent": None if length is None else 100.0 * (length - eq) / eq,
+            "identified_track_aside": rest == truth}
+
+
 def found_value(res, kind, pname, nominal, sensor=None):
     if kind == "sensor_drift":
         ch = res["alignment"]["channels"].get(sensor, {})
@@ -185,7 +221,7 @@ def main(argv=None) -> int:
                "clock_offset_s": info["clock_offset_s"], "speed_error": info["speed_error"],
                "speed_error_found_percent": res["alignment"]["speed_error_percent"],
                "wall_time_s": res["wall_time_s"], "simulate_s": t_sim, "simulations": res["simulations"],
-               "sentences": res.get("sentences")}
+               "sentences": res.get("sentences"), **track_columns(res, truth)}
         rows.append(row)
         print(json.dumps(row, default=str), flush=True)
         atomic_write_json(out / "results.json", {"rows": rows})
@@ -196,6 +232,10 @@ def main(argv=None) -> int:
         return "-" if p is None else ("missing" if p["error_percent"] is None else f"{p['error_percent']:+.1f}")
 
     print_tables(rows, parameter_text)
+    print(f"\nthe truth's track ({TRACK_EFFECT}, equivalent {track_spread_equivalent_m():.2f} m) aside:")
+    for r in rows:
+        tl = "-" if r["track_length_m"] is None else f"{r['track_length_m']:.2f} m ({r['track_length_error_percent']:+.0f} %)"
+        print(f"  {r['case']:28s} identified {r['identified_track_aside']}, track named {r['track_named']} {tl}")
     return 0
 
 

@@ -87,13 +87,18 @@ def test_agrees_with_trainbridge_on_the_same_physics():
 
 @pytest.mark.slow
 @pytest.mark.exudyn
-@pytest.mark.parametrize("name", ["control_120", "elastic_bearings"])
+@pytest.mark.parametrize("name", ["control_120", "elastic_bearings", "elastic_bearings_soft"])
 def test_held_out_recordings_of_the_independent_simulator(name, tmp_path):
-    """Two of the held-out cases of bench/bench_diagnosis_independent.py (docs/diagnosis.md):
-    the control says "none"; the bearings of 1.2e8 N/m (f1 −14.5 %) are named alone, within
-    15 %, with the misfit above the noise cut at least 3× (measured 25 Dec 2026: −2.7 %, 6.0×;
-    before the candidate calibrated the rail over the joints it chose a stiffness loss)."""
-    from bench_diagnosis_independent import HELD_OUT, make
+    """Three of the held-out cases of bench/bench_diagnosis_independent.py (docs/diagnosis.md):
+    the control says "none"; the bearings of 1.2e8 N/m (f1 −14.5 %, first set) and of 8e7 N/m
+    (f1 −20 %, second set) are named, within 15 %, with the misfit above the noise cut at
+    least 3×, and nothing else named but the truth's own track (its Winkler rail spreads the
+    loads: ``ballast_load_spreading``, scored apart, within 30 % of the uniform spread of the
+    same −3 dB wavenumber, 2.24 m).  Measured 25 Dec 2026: first set −2.7 %, 6.0× (before the
+    candidate calibrated the rail over the joints it chose a stiffness loss); second set
+    "unexplained" before the near-miss pairs (bearings alone 79 %, the accelerometer on the
+    span a little worse), bearings −0.2 % + spreading 2.39 m (+7 %), 16.9× after."""
+    from bench_diagnosis_independent import CASES, TRACK_EFFECT, make, track_spread_equivalent_m
 
     from trainbridge.diagnosis import diagnose
     from trainbridge.diagnosis.model import prepare_fit_data
@@ -101,12 +106,16 @@ def test_held_out_recordings_of_the_independent_simulator(name, tmp_path):
 
     nominal, rec, clean, info = make(name)
     res = diagnose(nominal, rec, tmp_path)
-    exp = HELD_OUT[name].get("expect")
+    rest = [c for c in res["chosen"] if c != TRACK_EFFECT] or ["none"]
+    for t in res["chosen_terms"]:
+        if t["effect"] == TRACK_EFFECT:
+            assert t["parameters"]["length_m"] == pytest.approx(track_spread_equivalent_m(), rel=0.30)
+    exp = CASES[name].get("expect")
     if exp is None:
-        assert res["chosen"] == ["none"], res["hypotheses"]
+        assert rest == ["none"], res["hypotheses"]
         return
-    assert res["chosen"] == [exp[0]], res["hypotheses"]
-    found = res["chosen_terms"][0]["parameters"][exp[1]]
+    assert rest == [exp[0]], res["hypotheses"]
+    found = next(t["parameters"][exp[1]] for t in res["chosen_terms"] if t["effect"] == exp[0])
     assert found == pytest.approx(exp[2], rel=0.15)
     fit = prepare_fit_data(rec, load_scenario(nominal))
     noise = float(np.mean(fit.nrmse(fit.resample_signals(clean["time_s"].to_numpy(), clean[fit.names].to_numpy().T))))

@@ -24,5 +24,9 @@ def test_rdso_70kmh_beam_alignment_and_offsets(have_data, tmp_path):
     ch = res["alignment"]["channels"]
     assert ch["d5_m"]["offset"] == pytest.approx(-9.67e-3, abs=0.3e-3)
     assert ch["d6_m"]["offset"] == pytest.approx(-18.29e-3, abs=0.3e-3)
-    assert "sensor_offset" in res["chosen"]
+    # each zero is named: as an offset, or as the value at t_ref of a drift found on that
+    # channel (align_with_drift: a drifting channel's offset is part of its drift)
+    named = {h["parameters"]["sensor"] for h in res["hypotheses"] if h["effect"] in ("sensor_offset", "sensor_drift")}
+    assert {"d5_m", "d6_m"} <= named, res["hypotheses"]
+    assert {"sensor_offset", "sensor_drift"} & set(res["chosen"])
     assert res["speed_m_per_s_final"] * 3.6 == pytest.approx(72.8, rel=0.03)

@@ -20,7 +20,10 @@ A damping or added-mass hypothesis must also remove ≥ 30 % of the excess misfi
 vibration after the train has left (the bridge alone): a change of bridge damping or mass that
 only helps while the train is on the span is vehicle interaction (docs/diagnosis.md, signature table).
 "none" is the baseline; a second effect is added greedily on top of the first and accepted
-by the same tests against the one-effect model.  When nothing is accepted while the misfit
+by the same tests against the one-effect model (the candidates: the best by ΔBIC and those
+whose own change matches the first's remainder, :func:`second_candidates`).  When nothing is
+accepted alone but the best effect fails only the consistency across groups, it is tried with
+a second effect, and the pair is named only if it passes every test against the nominal.  When nothing is accepted while the misfit
 above the noise is large (:data:`UNEXPLAINED_MIN_EXCESS`), the answer is "unexplained":
 model-form error not in the vocabulary, located in the atlas (:func:`explanation`).
 
@@ -566,23 +569,41 @@ def _pipeline(sc, fit, settings, prog: Progress, *, recording, out_dir, workers,
                     r["_fit"] = pol
             pol.n_sims += chosen_fit.n_sims
             chosen_fit = pol
-    if chosen_fit is not None and second_effect:
-        first_keys = {c.key for c, _ in chosen_fit.terms if c.kind != "speed"}
-        kinds1 = {c.kind for c, _ in chosen_fit.terms}
-        free = [r for r in rows if r["_fit"] is not chosen_fit and not (set(r["_keys"]) & first_keys) and r["effect"] not in kinds1]
-        # the three best physics candidates, and every shortlisted sensor gain (closed form, one
-        # run each): a gain error hides behind a large first effect and shows only once it is fitted
-        others = [r for r in free if r["score"] > 0 and r["effect"] != "sensor_gain"][:3] + \
-                 [r for r in free if r["effect"] == "sensor_gain"]
+    # nothing accepted alone, but an effect that passes every gate except the consistency across
+    # sensor types and windows may be one of two (the other explaining the group it leaves):
+    # the pair is tried and named only if it is consistent as a whole (docs/diagnosis.md)
+    near = None if chosen_fit is not None else next((r for r in rows if r["_near_miss"]), None)
+    first = chosen_fit if chosen_fit is not None else (near["_fit"] if near is not None else None)
+    if first is not None and second_effect:
+        first_keys = {c.key for c, _ in first.terms if c.kind != "speed"}
+        kinds1 = {c.kind for c, _ in first.terms}
+        free = [r for r in rows if r["_fit"] is not first and not (set(r["_keys"]) & first_keys) and r["effect"] not in kinds1]
+        # the three best physics candidates, the two whose own change best matches what the first
+        # left (second_candidates), and every shortlisted sensor gain (closed form, one run each):
+        # a gain error hides behind a large first effect and shows only once it is fitted
+        physics = [r for r in free if r["score"] > 0 and r["effect"] != "sensor_gain"]
+        others = physics[:3] + [r for r in second_candidates(first, none, physics[3:], 2)] + \
+            [r for r in free if r["effect"] == "sensor_gain"]
         if others:
-            fit2 = _run_all([(prob, chosen_fit.terms, lib[r["key"]], max_sims) for r in others], workers, prog, client)
-            n_eff1 = effective_sample_size(chosen_fit.evaluation.r)
-            rows2 = [_row(f, chosen_fit, n, n_eff1, rss_noise, fit, al, "second effect on top of " + chosen_fit.key, free_mask, groups)
+            fit2 = _run_all([(prob, first.terms, lib[r["key"]], max_sims) for r in others], workers, prog, client)
+            n_eff1 = effective_sample_size(first.evaluation.r)
+            rows2 = [_row(f, first, n, n_eff1, rss_noise, fit, al, "second effect on top of " + first.key, free_mask, groups)
                      for f in fit2]
             rows2.sort(key=lambda r: -r["score"])
             steps = rows2
             if rows2 and rows2[0]["_accept"]:
-                chosen_fit = rows2[0]["_fit"]
+                if near is None:
+                    chosen_fit = rows2[0]["_fit"]
+                else:   # the pair against the nominal: every gate, consistency included
+                    pair = _row(rows2[0]["_fit"], none, n, n_eff0, rss_noise, fit, al, "pair", free_mask, groups)
+                    rows2[0]["pair_against_nominal"] = {k: pair[k] for k in ("excess_misfit_removed", "share_by_group",
+                                                                             "signature_groups_consistent", "rejected_because")}
+                    if pair["_accept"]:
+                        chosen_fit = rows2[0]["_fit"]
+                    else:
+                        rows2[0]["_accept"] = False
+                        rows2[0]["rejected_because"] = rows2[0]["rejected_because"] + \
+                            ["the pair fails against the nominal: " + "; ".join(pair["rejected_because"])]
     chosen = [c.kind for c, _ in chosen_fit.terms if c.kind != "speed"] if chosen_fit else []
     offset_rows = []
     for k, nm in enumerate(fit.names):
@@ -655,6 +676,25 @@ def _pipeline(sc, fit, settings, prog: Progress, *, recording, out_dir, workers,
     return result
 
 
+def second_candidates(first: Fitted, none: Fitted, rows: list[dict], n: int) -> list[dict]:
+    """The ``n`` rows whose own calibrated change of the model best matches what ``first``
+    left: the residual share a least-squares multiple of each row's change δ = r_none − r_row
+    would remove from the remainder R₁ = r_first, ⟨R₁, δ⟩² / (⟨δ, δ⟩ ⟨R₁, R₁⟩) — no simulation;
+    a linearisation about each row's first-stage parameters, used only to choose what to
+    calibrate on top of the first (the candidates that fit the nominal's misfit best are not
+    those that fit the first effect's remainder) [-]."""
+    r1 = first.evaluation.r.ravel()
+    rr = float(r1 @ r1) or 1e-30
+
+    def share(r):
+        d = (none.evaluation.r - r["_fit"].evaluation.r).ravel()
+        dd = float(d @ d)
+        return float(r1 @ d) ** 2 / (dd * rr) if dd > 0 else 0.0
+
+    scored = sorted(((share(r), i) for i, r in enumerate(rows)), reverse=True)
+    return [rows[i] for s, i in scored[:n] if s > 0.0]
+
+
 def locate_mismatch(cells: list[dict], n: int = 6) -> list[dict]:
     """Where the misfit lives: the significant atlas cells grouped by window and band, the
     groups ranked by their summed significance z, with their sensors, time window [s] and
@@ -713,7 +753,9 @@ def selection_criterion() -> str:
             f"nothing accepted while the misfit above the noise is >= {UNEXPLAINED_MIN_EXCESS:g} x the noise's RSS: "
             "'unexplained' (model-form error not in the vocabulary); "
             f"damping and added mass must also remove >= {100 * MIN_EXCESS_CUT:.0f} % of the excess misfit of the "
-            "free vibration after the train has left; the calibration must have succeeded")
+            "free vibration after the train has left; the calibration must have succeeded; "
+            "when none is accepted alone, the best that fails only the group consistency may be named with a second "
+            "effect if the second passes these rules on what the first left and the pair passes them against the nominal")
 
 
 def count_simulations(n_align: int, fitted, second_step, polish_sims: int) -> int:
@@ -804,7 +846,10 @@ def _row(f: Fitted, ref: Fitted, n, n_eff, rss_noise, fit, al, why, free_mask=No
             "share_by_group": by_group,
             "signature_groups_consistent": consistent, "rejected_because": fails,
             "_accept": bool(score > DELTA_BIC and cut >= MIN_NAMED_SHARE and (rss0 - rss1) >= MIN_NOISE_SHARE * rss_noise
-                            and f.evaluation.ok and signature_ok and consistent), "_fit": f,
+                            and f.evaluation.ok and signature_ok and consistent),
+            # passes every gate but the consistency across groups: possibly one of two effects (_pipeline)
+            "_near_miss": bool(score > DELTA_BIC and cut >= MIN_NAMED_SHARE and (rss0 - rss1) >= MIN_NOISE_SHARE * rss_noise
+                               and f.evaluation.ok and signature_ok and not consistent), "_fit": f,
             "_keys": [cc.key for cc, _ in f.terms]}
 
 
