@@ -23,8 +23,8 @@ only helps while the train is on the span is vehicle interaction (docs/diagnosis
 by the same tests against the one-effect model (the candidates: the best by ΔBIC and those
 whose own change matches the first's remainder, :func:`second_candidates`).  When nothing is
 accepted alone but the best effect fails only the consistency across groups, it is tried with
-a second effect, and the pair is named only if it passes every test against the nominal.  When nothing is accepted while the misfit
-above the noise is large (:data:`UNEXPLAINED_MIN_EXCESS`), the answer is "unexplained":
+a second effect, and the pair is named only if it passes every test against the nominal.
+When nothing is accepted while the misfit above the noise is large (:data:`UNEXPLAINED_MIN_EXCESS`), the answer is "unexplained":
 model-form error not in the vocabulary, located in the atlas (:func:`explanation`).
 
 References
@@ -582,7 +582,7 @@ def _pipeline(sc, fit, settings, prog: Progress, *, recording, out_dir, workers,
         # left (second_candidates), and every shortlisted sensor gain (closed form, one run each):
         # a gain error hides behind a large first effect and shows only once it is fitted
         physics = [r for r in free if r["score"] > 0 and r["effect"] != "sensor_gain"]
-        others = physics[:3] + [r for r in second_candidates(first, none, physics[3:], 2)] + \
+        others = physics[:3] + second_candidates(first, none, physics[3:], 2) + \
             [r for r in free if r["effect"] == "sensor_gain"]
         if others:
             fit2 = _run_all([(prob, first.terms, lib[r["key"]], max_sims) for r in others], workers, prog, client)
@@ -837,6 +837,9 @@ def _row(f: Fitted, ref: Fitted, n, n_eff, rss_noise, fit, al, why, free_mask=No
         fails.append(f"does not remove {100 * MIN_EXCESS_CUT:.0f} % of the free vibration's misfit above its noise")
     if not f.evaluation.ok:
         fails.append("calibration failed")
+    # every gate but the consistency across groups
+    gates = (score > DELTA_BIC and cut >= MIN_NAMED_SHARE and (rss0 - rss1) >= MIN_NOISE_SHARE * rss_noise
+             and f.evaluation.ok and signature_ok)
     return {"effect": c.kind, "key": c.key, "parameters": {**v, **({"sensor": c.sensor} if c.sensor else {})},
             "free_vibration_excess_removed": free_cut, "signature_consistent": signature_ok,
             "location_m": location_m(c, v), "nrmse_before": nb, "nrmse_after": na, "score": float(score),
@@ -845,11 +848,9 @@ def _row(f: Fitted, ref: Fitted, n, n_eff, rss_noise, fit, al, why, free_mask=No
             "misfit_removed_vs_noise": float((rss0 - rss1) / max(rss_noise, 1e-30)),
             "share_by_group": by_group,
             "signature_groups_consistent": consistent, "rejected_because": fails,
-            "_accept": bool(score > DELTA_BIC and cut >= MIN_NAMED_SHARE and (rss0 - rss1) >= MIN_NOISE_SHARE * rss_noise
-                            and f.evaluation.ok and signature_ok and consistent),
+            "_accept": bool(gates and consistent),
             # passes every gate but the consistency across groups: possibly one of two effects (_pipeline)
-            "_near_miss": bool(score > DELTA_BIC and cut >= MIN_NAMED_SHARE and (rss0 - rss1) >= MIN_NOISE_SHARE * rss_noise
-                               and f.evaluation.ok and signature_ok and not consistent), "_fit": f,
+            "_near_miss": bool(gates and not consistent), "_fit": f,
             "_keys": [cc.key for cc, _ in f.terms]}
 
 
