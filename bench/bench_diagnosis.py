@@ -4,6 +4,7 @@ Usage::
 
     python bench/bench_diagnosis.py --vehicle moving_force --out /tmp/bench_diag [CASE ...]
     python bench/bench_diagnosis.py --vehicle sprung --out /tmp/bench_diag_sprung none track_irregularity
+    python bench/bench_diagnosis.py --held-out --out /tmp/bench_diag_held_out   # HELD_OUT_GENERATOR
 
 For each case: the effects chosen, the recovered parameter and its error, NRMSE of the
 unaligned nominal, the aligned nominal, the calibrated model and of the noise alone (the
@@ -23,6 +24,24 @@ import numpy as np
 
 #: effects that moving forces cannot show (no wheel dynamics): left out of the moving-force run
 VEHICLE_EXCITED = {"track_irregularity", "random_irregularity", "wheel_flat", "ballast_load_spreading", "vehicle_bridge_interaction"}
+
+
+#: held-out cases of the model-form-different generator (``--held-out``, planar cars: the
+#: truth's cars from other data, 60 elements and 30 modes against 20 and 10, 1 ms, the
+#: recording chain), fixed 2026-12-25 (stop 22) before any diagnosis ran on them: name ->
+#: (generator case, noise seed, overrides of the concealed parameters, cars)
+HELD_OUT_GENERATOR: dict[str, tuple] = {
+    "none_s21": ("none", 21, {}, 4),
+    "stiffness_loss_s22": ("stiffness_loss", 22, {"stiffness_loss": {"x_start_m": 16.0, "x_end_m": 21.0, "fraction": 0.30}}, 3),
+    "elastic_bearings_s23": ("elastic_bearings", 23, {"elastic_bearings": {"stiffness_N_per_m": 2.5e8}}, 3),
+    "added_mass_s24": ("added_mass", 24, {"added_mass": {"mass_per_length_kg_per_m": 1500.0}}, 5),
+    "damping_s25": ("damping", 25, {"damping": {"ratio": 0.045}}, 3),
+    "track_irregularity_s26": ("track_irregularity", 26, {"track_irregularity": {"amplitude_m": 1.0e-3, "wavelength_m": 11.0}}, 3),
+    "ballast_load_spreading_s27": ("ballast_load_spreading", 27, {"ballast_load_spreading": {"length_m": 2.2}}, 3),
+    "speed_change_s28": ("speed_change", 28, {"speed_change": {"acceleration_m_per_s2": 0.5}}, 3),
+    "sensor_gain_s29": ("sensor_gain", 29, {"sensor_gain": {"sensor": "w_q3_m", "gain": 0.85}}, 3),
+    "random_irregularity_s30": ("random_irregularity", 30, {"track_irregularity": {"seed": 31}}, 3),
+}
 
 
 def confusion(rows) -> str:
@@ -110,16 +129,27 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--cars", type=int, default=3, help="EMU cars in the generated train (nominal and truth)")
     ap.add_argument("--load-tolerance", type=float, default=0.10, help="bound of the fitted train load factor [-]")
+    ap.add_argument("--held-out", action="store_true", help="the held-out cases (HELD_OUT_GENERATOR), planar cars; "
+                                                             "their own seeds and trains")
     a = ap.parse_args(argv)
-    names = a.cases or [n for n in CASES if a.vehicle != "moving_force" or not {k for k, _ in CASES[n]} & VEHICLE_EXCITED]
+    if a.held_out:
+        a.vehicle = "planar"
+        names = a.cases or list(HELD_OUT_GENERATOR)
+    else:
+        names = a.cases or [n for n in CASES if a.vehicle != "moving_force" or not {k for k, _ in CASES[n]} & VEHICLE_EXCITED]
     out = Path(a.out)
     rows = []
     for name in names:
         t0 = time.perf_counter()
-        case = make_case(name, seed=a.seed, vehicle=a.vehicle, n_cars=a.cars)
+        if a.held_out:
+            gen, seed, overrides, cars = HELD_OUT_GENERATOR[name]
+            case = make_case(gen, seed=seed, vehicle="planar", n_cars=cars, overrides=overrides)
+        else:
+            case = make_case(name, seed=a.seed, vehicle=a.vehicle, n_cars=a.cars)
         res = diagnose(case.nominal, case.recording, out / name, workers=a.workers, recording_name=f"generated:{name}",
                        load_tolerance=a.load_tolerance)
         m = case_metrics(case, res)
+        m["case"] = name
         m["case_total_s"] = time.perf_counter() - t0
         rows.append(m)
         print(json.dumps(m), flush=True)
