@@ -94,8 +94,9 @@ def test_held_out_recordings_of_the_independent_simulator(name, tmp_path):
     (f1 −20 %, second set) are named, within 15 %, with the misfit above the noise cut at
     least 3×, and nothing else named but the truth's own track (its Winkler rail spreads the
     loads: ``ballast_load_spreading``, scored apart, within 30 % of the uniform spread of the
-    same −3 dB wavenumber, 2.24 m).  Measured 25 Dec 2026: first set −2.7 %, 6.0× (before the
-    candidate calibrated the rail over the joints it chose a stiffness loss); second set
+    same −3 dB wavenumber, 2.24 m).  Measured 25 Dec 2026: first set −2.7 %, 6.0× alone (before
+    the candidate calibrated the rail over the joints it chose a stiffness loss), −0.6 % +
+    spreading 2.35 m, 29.7× with the second candidates chosen by the remainder; second set
     "unexplained" before the near-miss pairs (bearings alone 79 %, the accelerometer on the
     span a little worse), bearings −0.2 % + spreading 2.39 m (+7 %), 16.9× after."""
     from bench_diagnosis_independent import CASES, TRACK_EFFECT, make, track_spread_equivalent_m
